@@ -16,7 +16,8 @@ test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy pybind11-dev python3-pytest
   # Peers: reference files and comparisons in tests and benchmarks only, never in the core library.
-  pcl-tools python3-open3d
+  # libpcl-dev: the PCL planar-regions peer in bench/ (normals + RegionGrowing + ConvexHull).
+  pcl-tools libpcl-dev python3-open3d
 )
 
 packages=("${build_packages[@]}")
