@@ -137,10 +137,15 @@ OccupancyMapConfig our_config(const Scan& scan, bool cast_rays, bool discretize)
 }
 
 // ---- timings --------------------------------------------------------------------------------
-// One scan into a fresh map per iteration (construction and destruction are not timed).
+// One scan into a fresh map per iteration (construction and destruction are not timed; one untimed
+// warm-up map first, so that the process already holds the memory, see main()).
 void bm_ours(benchmark::State& state, const Scan* scan, bool cast_rays, bool discretize, planemap::NormalMode mode) {
   OccupancyMapConfig config = our_config(*scan, cast_rays, discretize);
   config.normal_mode = mode;
+  {  // warm-up, untimed: leaves the memory of one map in the process for the timed maps to reuse
+    OccupancyMap warm_up(config);
+    (void)warm_up.insert(scan->points, scan->origin);
+  }
   for (auto _ : state) {
     state.PauseTiming();
     auto map = std::make_unique<OccupancyMap>(config);
@@ -163,6 +168,10 @@ void bm_ours_again(benchmark::State& state, const Scan* scan, bool cast_rays, bo
 
 void bm_octomap(benchmark::State& state, const Scan* scan, bool discretize) {
   const octomap::point3d origin(scan->origin.x(), scan->origin.y(), scan->origin.z());
+  {  // warm-up, untimed, as for ours
+    octomap::OcTree warm_up(kResolution);
+    warm_up.insertPointCloud(scan->octomap_points, origin, scan->max_range, false, discretize);
+  }
   for (auto _ : state) {
     state.PauseTiming();
     auto tree = std::make_unique<octomap::OcTree>(kResolution);

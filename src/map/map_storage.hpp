@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -14,6 +15,43 @@
 
 namespace planemap {
 namespace map_internal {
+
+/// Surface records in chunks of 256 (~74 KiB, below malloc's mmap threshold): indices stay valid,
+/// growing never copies records, and freed records are reused.
+class SurfacePool {
+ public:
+  Surface& operator[](std::uint32_t i) noexcept { return chunks_[i >> kShift][i & kMask]; }
+  const Surface& operator[](std::uint32_t i) const noexcept { return chunks_[i >> kShift][i & kMask]; }
+
+  /// A zeroed record.
+  std::uint32_t allocate() {
+    if (!free_.empty()) {
+      const std::uint32_t i = free_.back();
+      free_.pop_back();
+      (*this)[i] = Surface{};
+      return i;
+    }
+    if ((size_ & kMask) == 0) chunks_.push_back(std::make_unique<Surface[]>(kMask + 1));
+    return size_++;
+  }
+  void release(std::uint32_t i) { free_.push_back(i); }
+  void clear() {
+    chunks_.clear();
+    free_.clear();
+    size_ = 0;
+  }
+  [[nodiscard]] std::size_t live() const noexcept { return size_ - free_.size(); }
+  [[nodiscard]] std::size_t bytes() const noexcept {
+    return chunks_.size() * (kMask + 1) * sizeof(Surface) + free_.capacity() * sizeof(std::uint32_t);
+  }
+
+ private:
+  static constexpr std::uint32_t kShift = 8;
+  static constexpr std::uint32_t kMask = (1U << kShift) - 1U;
+  std::vector<std::unique_ptr<Surface[]>> chunks_;
+  std::vector<std::uint32_t> free_;
+  std::uint32_t size_ = 0;
+};
 
 struct MapStorage {
   OccupancyMapConfig config;
@@ -28,8 +66,7 @@ struct MapStorage {
   SurfaceParams surface_params;
   Rng rng;
   BlockTable table;
-  std::vector<Surface> surfaces;
-  std::vector<std::uint32_t> free_surfaces;
+  SurfacePool surfaces;
   std::size_t num_known = 0;
   std::size_t num_occupied = 0;
   std::size_t num_scans = 0;

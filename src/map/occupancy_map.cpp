@@ -79,7 +79,7 @@ const Block* find_block(const BlockTable& table, const Eigen::Vector3i& key) noe
   return index == map_internal::kNone ? nullptr : table.blocks[index];
 }
 
-const Surface* find_surface(const std::vector<Surface>& surfaces, const Block& block, int cell) noexcept {
+const Surface* find_surface(const map_internal::SurfacePool& surfaces, const Block& block, int cell) noexcept {
   const std::uint32_t index = block.surface_id(cell);
   return index == map_internal::kNone ? nullptr : &surfaces[index];
 }
@@ -138,7 +138,6 @@ void OccupancyMap::clear() {
   MapStorage& s = *storage_;
   s.table.clear();
   s.surfaces.clear();
-  s.free_surfaces.clear();
   s.num_known = 0;
   s.num_occupied = 0;
   s.num_scans = 0;
@@ -151,15 +150,7 @@ namespace {
 std::uint32_t surface_of(MapStorage& s, Block& block, int cell) {
   const std::uint32_t existing = block.surface_id(cell);
   if (existing != map_internal::kNone) return existing;
-  std::uint32_t index = 0;
-  if (!s.free_surfaces.empty()) {
-    index = s.free_surfaces.back();
-    s.free_surfaces.pop_back();
-    s.surfaces[index] = Surface{};
-  } else {
-    index = static_cast<std::uint32_t>(s.surfaces.size());
-    s.surfaces.emplace_back();
-  }
+  const std::uint32_t index = s.surfaces.allocate();
   block.add_surface_id(cell, index);
   return index;
 }
@@ -167,7 +158,7 @@ std::uint32_t surface_of(MapStorage& s, Block& block, int cell) {
 void release_surface(MapStorage& s, Block& block, int cell) {
   const std::uint32_t index = block.surface_id(cell);
   if (index == map_internal::kNone) return;
-  s.free_surfaces.push_back(index);
+  s.surfaces.release(index);
   block.remove_surface_id(cell);
 }
 
@@ -432,7 +423,7 @@ std::size_t OccupancyMap::num_known_cells() const noexcept { return storage_->nu
 std::size_t OccupancyMap::num_occupied_cells() const noexcept { return storage_->num_occupied; }
 std::size_t OccupancyMap::num_blocks() const noexcept { return storage_->table.blocks.size(); }
 std::size_t OccupancyMap::num_surfaces() const noexcept {
-  return storage_->surfaces.size() - storage_->free_surfaces.size();
+  return storage_->surfaces.live();
 }
 std::size_t OccupancyMap::num_scans() const noexcept { return storage_->num_scans; }
 
@@ -443,7 +434,7 @@ std::size_t OccupancyMap::memory_usage_bytes() const noexcept {
   const MapStorage& s = *storage_;
   std::size_t bytes = s.table.table_bytes();
   for (const Block* block : s.table.blocks) bytes += block->surface_ids.capacity() * sizeof(std::uint32_t);
-  bytes += s.surfaces.capacity() * sizeof(Surface) + s.free_surfaces.capacity() * sizeof(std::uint32_t);
+  bytes += s.surfaces.bytes();
   return bytes;
 }
 
