@@ -4,8 +4,11 @@
 /// asks for (area on true faces, area over nothing, coverage of steppable faces, normal errors,
 /// regions spanning two faces, faces split in two), measured the same way for planemap and peers.
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "planemap/point_cloud.hpp"
 #include "planemap/regions.hpp"
@@ -20,6 +23,18 @@ struct RegionEvaluationSettings {
   std::int32_t ground_id = 0;       ///< The ground face: excluded from the off-ground figures.
   int min_face_points = 100;        ///< Faces with fewer observed points are not scored for coverage/splits.
   double min_majority = 0.8;        ///< A region spans two faces when its top face holds less than this.
+  /// Where the pipeline was asked to map (its bounding-box filter): only face points inside count as
+  /// observed, for coverage and for min_face_points. Empty (the default) = everywhere.
+  Eigen::AlignedBox3d observed_region;
+};
+
+/// Coverage of one scored steppable face.
+struct FaceScore {
+  std::int32_t face_id = -1;
+  std::size_t observed_points = 0;   ///< Labelled points of the face over all clouds.
+  double observed_area = 0.0;        ///< Alpha hull (5 cm) area of those points [m^2].
+  double coverage = 0.0;             ///< Fraction of the observed area under a convex polygon.
+  int regions = 0;                   ///< Regions whose majority face this is.
 };
 
 /// Figures for one result. Areas in m^2, fractions in [0, 1], angles in degrees.
@@ -34,6 +49,7 @@ struct RegionEvaluation {
   int regions_spanning_two_faces = 0;       ///< Majority face holds < min_majority of the labelled points.
   int faces_split = 0;                      ///< Scored steppable faces that are the majority face of >= 2 regions.
   int num_regions = 0;
+  std::vector<FaceScore> faces;             ///< One per scored steppable face, in ground-truth order.
 };
 
 /// Scores @p regions (in the world frame) found in @p clouds with per-point @p labels (the region id

@@ -157,7 +157,10 @@ RegionEvaluation evaluate_regions(const RegionsDocument& regions, const std::vec
   std::map<std::int32_t, std::vector<Eigen::Vector3d>> face_points;
   for (const auto& cloud : clouds)
     for (std::size_t i = 0; i < cloud.size(); ++i)
-      if (cloud.has_label() && cloud.label[i] >= 0 && cloud.points[i].allFinite()) face_points[cloud.label[i]].push_back(cloud.world_point(i));
+      if (cloud.has_label() && cloud.label[i] >= 0 && cloud.points[i].allFinite()) {
+        const Eigen::Vector3d p = cloud.world_point(i);
+        if (settings.observed_region.isEmpty() || settings.observed_region.contains(p)) face_points[cloud.label[i]].push_back(p);
+      }
   double coverage_sum = 0.0;
   for (const auto& face : truth.faces) {
     const auto points = face_points.find(face.id);
@@ -173,12 +176,15 @@ RegionEvaluation evaluate_regions(const RegionsDocument& regions, const std::vec
     }
     if (total == 0) continue;
     ++out.scored_steppable_faces;
-    coverage_sum += static_cast<double>(covered) / static_cast<double>(total);
+    const double coverage = static_cast<double>(covered) / static_cast<double>(total);
+    coverage_sum += coverage;
     const auto regions_on_face = std::count_if(matches.begin(), matches.end(), [&](const auto& m) {
       return m.second.majority_face == face.id && std::any_of(regions.regions.begin(), regions.regions.end(),
                                                               [&](const PlanarRegion& r) { return r.id == m.first; });
     });
     if (regions_on_face >= 2) ++out.faces_split;
+    out.faces.push_back({face.id, points->second.size(), static_cast<double>(total) * sample_area, coverage,
+                         static_cast<int>(regions_on_face)});
   }
   out.mean_steppable_coverage = out.scored_steppable_faces ? coverage_sum / out.scored_steppable_faces : 0.0;
   return out;

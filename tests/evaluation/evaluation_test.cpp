@@ -89,6 +89,33 @@ TEST(Evaluation, SplitsTiltsAndMixedRegionsAreCounted) {
   EXPECT_EQ(e.regions_spanning_two_faces, 2);
 }
 
+TEST(Evaluation, OnlyPointsInsideTheObservedRegionCountAsObserved) {
+  const Scene scene = make_scene();
+  RegionsDocument document;
+  document.regions = {square_region(5, 0.0, 0.5, 0.3)};  // covers x < 0.5 of the top
+  std::vector<std::int32_t> labels(scene.cloud.size(), -1);
+  for (std::size_t i = 0; i < scene.cloud.size(); ++i)
+    if (scene.cloud.points[i].x() < 0.5F) labels[i] = 5;
+  RegionEvaluationSettings settings;
+  RegionEvaluation e = evaluate_regions(document, {scene.cloud}, labels, scene.truth, settings);
+  ASSERT_EQ(e.faces.size(), 1U);
+  EXPECT_EQ(e.faces[0].face_id, 1);
+  EXPECT_EQ(e.faces[0].observed_points, scene.cloud.size());
+  EXPECT_NEAR(e.faces[0].coverage, 0.5, 0.03);
+  EXPECT_EQ(e.faces[0].regions, 1);
+  // The pipeline was only asked about x < 0.6: the half it covers is ~5/6 of what it saw.
+  settings.observed_region = Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(0.6, 2, 2));
+  e = evaluate_regions(document, {scene.cloud}, labels, scene.truth, settings);
+  ASSERT_EQ(e.faces.size(), 1U);
+  EXPECT_EQ(e.faces[0].observed_points, 60U * 100U);
+  EXPECT_NEAR(e.mean_steppable_coverage, 0.5 / 0.6, 0.05);
+  // Nothing of the face inside: it is not scored at all.
+  settings.observed_region = Eigen::AlignedBox3d(Eigen::Vector3d(5, 5, 5), Eigen::Vector3d(6, 6, 6));
+  e = evaluate_regions(document, {scene.cloud}, labels, scene.truth, settings);
+  EXPECT_EQ(e.scored_steppable_faces, 0);
+  EXPECT_TRUE(e.faces.empty());
+}
+
 TEST(Evaluation, NoRegionsScoreZeroCoverage) {
   const Scene scene = make_scene();
   const RegionEvaluation e = evaluate_regions({}, {scene.cloud}, std::vector<std::int32_t>(scene.cloud.size(), -1), scene.truth);

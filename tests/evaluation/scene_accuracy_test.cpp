@@ -59,12 +59,17 @@ TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
   }
   RegionEvaluationSettings settings;
   settings.sample_spacing = 0.02;  // 4 samples per 2 cm node: plenty for area fractions
+  settings.observed_region = Eigen::AlignedBox3d(config.box.min_corner, config.box.max_corner);  // what the pipeline saw
   const RegionEvaluation e = evaluate_regions(result.document, clouds, labels, sim.truth, settings);
   std::cout << to_string(expected.scene) << ": " << e.num_regions << " regions, off-ground on true face "
             << e.off_ground_on_true_face << ", over nothing " << e.over_nothing << ", steppable coverage "
             << e.mean_steppable_coverage << " over " << e.scored_steppable_faces << " faces, median normal error "
             << e.median_normal_error_deg << " deg, spanning " << e.regions_spanning_two_faces << ", split "
             << e.faces_split << "\n";
+  for (const FaceScore& face : e.faces) {
+    std::cout << "  " << sim.truth.find_face(face.face_id)->object << ": " << face.observed_points << " points, "
+              << face.observed_area << " m^2 observed, coverage " << face.coverage << ", " << face.regions << " region(s)\n";
+  }
   EXPECT_GE(e.off_ground_on_true_face, expected.min_on_true_face);
   EXPECT_LE(e.over_nothing, expected.max_over_nothing);
   EXPECT_GE(e.mean_steppable_coverage, expected.min_coverage);
