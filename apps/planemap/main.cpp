@@ -39,6 +39,7 @@ int run(int argc, char** argv) {
   app.footer("Exit codes: 0 ok, 2 usage, 3 bad input, 4 internal error.\nRun `planemap COMMAND --help` for examples.");
   planemap::cli::add_demo_command(app, context);
   planemap::cli::add_regions_command(app, context);
+  planemap::cli::add_evaluate_command(app, context);
   planemap::cli::add_simulate_command(app, context);
   planemap::cli::add_info_command(app, context);
   planemap::cli::add_config_command(app, context);

@@ -69,6 +69,47 @@ check "street regions written" grep -q '"frame": "map"' "$work/street.json"
 expect 3 "poses count mismatch" -- "$planemap" regions "$work/sim/scan_000000.pcd" --poses "$work/street/poses.txt" -o "$work/r2.json"
 check "no output on failure" test ! -e "$work/r2.json"
 
+# evaluate: the regions and labels of the stairs scan above against the simulation's ground truth.
+# in_range FILE KEY MIN MAX: the number after "KEY:" on a line of FILE is within [MIN, MAX].
+in_range() {
+  awk -v key="$2" -v lo="$3" -v hi="$4" 'index($0, key ":") { v = substr($0, index($0, key ":") + length(key) + 1)
+    split(v, f, " "); if (f[1] ~ /^[0-9.eE+-]+$/ && f[1] + 0 >= lo && f[1] + 0 <= hi) ok = 1 } END { exit !ok }' "$1"
+}
+expect 0 "evaluate" -- "$planemap" evaluate "$work/sim" --regions "$work/r.json" --labels "$work/l.bin" --json "$work/e.json"
+check "evaluate: regions counted" grep -q "evaluation of $(grep -c '"kind": "plane"' "$work/r.json") regions on stairs" "$work/out"
+check "evaluate: on a true face in [0, 1]" in_range "$work/out" "off-ground on a true face" 0 1
+check "evaluate: over nothing in [0, 1]" in_range "$work/out" "over nothing" 0 1
+check "evaluate: coverage in (0, 1]" in_range "$work/out" "steppable coverage" 1e-9 1
+check "evaluate: normal error in [0, 90] deg" in_range "$work/out" "median normal error" 0 90
+check "evaluate: json written" grep -q '"format": "planemap.evaluation/1"' "$work/e.json"
+check "evaluate: json figures" in_range <(tr -d '",' <"$work/e.json") "mean_steppable_coverage" 1e-9 1
+check "evaluate: no box, observed everywhere" grep -q '"observed_region": null' "$work/e.json"
+printf 'filters:\n  use_box_filter: true\n  box_min: [0, -1.5, -0.5]\n  box_max: [4, 1.5, 2]\n' >"$work/box.yaml"
+expect 0 "evaluate with the config's box" -- "$planemap" --config "$work/box.yaml" evaluate "$work/sim" --regions "$work/r.json" \
+  --labels "$work/l.bin" --sample-spacing 0.02 --json "$work/e2.json"
+check "evaluate: the config's box is the observed region" grep -q '"observed_region": \[' "$work/e2.json"
+expect 3 "evaluate: missing simulation" -- "$planemap" evaluate "$work/nosim" --regions "$work/r.json" --labels "$work/l.bin"
+check "evaluate: message names the ground truth" grep -q "nosim/ground_truth.json" "$work/err"
+expect 3 "evaluate: missing regions" -- "$planemap" evaluate "$work/sim" --regions "$work/missing.json" --labels "$work/l.bin"
+check "evaluate: message names the regions file" grep -q "missing.json" "$work/err"
+printf '{"format": "planemap.regions/1", "frame": "map", "regions": [{"id": 0}]}' >"$work/bad.json"
+expect 3 "evaluate: malformed regions" -- "$planemap" evaluate "$work/sim" --regions "$work/bad.json" --labels "$work/l.bin"
+check "evaluate: malformed: message names the file" grep -q "bad.json" "$work/err"
+expect 3 "evaluate: missing labels" -- "$planemap" evaluate "$work/sim" --regions "$work/r.json" --labels "$work/missing.bin"
+check "evaluate: message names the labels file" grep -q "missing.bin" "$work/err"
+head -c 400 "$work/l.bin" >"$work/short.bin"
+expect 3 "evaluate: label count mismatch" -- "$planemap" evaluate "$work/sim" --regions "$work/r.json" --labels "$work/short.bin"
+check "evaluate: mismatch names both counts" grep -q "short.bin: 100 labels, .* 129720 points" "$work/err"
+head -c 401 "$work/l.bin" >"$work/odd.bin"
+expect 3 "evaluate: labels not int32" -- "$planemap" evaluate "$work/sim" --regions "$work/r.json" --labels "$work/odd.bin"
+expect 2 "evaluate: no --labels" -- "$planemap" evaluate "$work/sim" --regions "$work/r.json"
+expect 2 "evaluate: sample spacing 0" -- "$planemap" evaluate "$work/sim" --regions "$work/r.json" --labels "$work/l.bin" --sample-spacing 0
+expect 2 "evaluate: inverted observed box" -- "$planemap" evaluate "$work/sim" --regions "$work/r.json" --labels "$work/l.bin" \
+  --observed-box 1 0 0 0 1 1
+expect 3 "evaluate: unwritable json" -- "$planemap" evaluate "$work/sim" --regions "$work/r.json" --labels "$work/l.bin" \
+  --sample-spacing 0.05 --json "$work/no/such/dir/e.json"
+check "evaluate: no json on failure" test ! -e "$work/no/such/dir/e.json"
+
 expect 0 "demo" -- "$planemap" demo -o "$work/demo"
 check "demo found regions" test "$(grep -c '"kind": "plane"' "$work/demo/regions.json")" -ge 5
 check "demo wrote every output" test -s "$work/demo/demo.png" -a -s "$work/demo/labels.bin" -a -s "$work/demo/regions.ply" -a -s "$work/demo/scan.ply"
