@@ -327,7 +327,11 @@ def main():
         runs = [run_pipeline(xyz, sensor, args)[2] for _ in range(args.time_runs)]
         median = {stage: float(np.median([r[stage] for r in runs])) for stage in runs[0]}
         regions = run_pipeline(xyz, sensor, args)[0]
+        inside = np.isfinite(xyz).all(axis=1)
+        if args.box is not None:
+            inside &= (xyz >= np.array(args.box[:3])).all(axis=1) & (xyz <= np.array(args.box[3:])).all(axis=1)
         print(json.dumps({"peer": "open3d", "open3d": o3d.__version__, "scans": args.scans, "points": len(xyz),
+                          "points_in_box": int(inside.sum()),
                           "runs": args.time_runs, "regions": len(regions),
                           "median_ms": {k: round(v, 2) for k, v in median.items()}}))
         return 0
