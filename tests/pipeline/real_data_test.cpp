@@ -208,7 +208,7 @@ TEST(RealDataLeggedTerrain, TiltedStepsGiveOneRegionPerBlockTop) {
               << " points on the top, extent " << extent_x << " x " << extent_y << " m, area " << region->area
               << " m^2, tilt " << tilt << " deg, normal " << region->normal.transpose() << "\n";
     EXPECT_GE(share, 0.65);             // measured 0.71 (A) .. 0.99 (E)
-    EXPECT_GE(on_top_fraction, 0.95);   // measured 0.969 (A) .. 1.0 (B); 0.84 for D with the 2 cm default
+    EXPECT_GE(on_top_fraction, 0.95);   // measured 0.969 (A) .. 1.0 (B); D: 0.84, or C and D merged, with the 2 cm default
     EXPECT_GE(extent_x, 0.28);          // measured 0.31 .. 0.47
     EXPECT_LE(extent_x, 0.50);
     EXPECT_GE(extent_y, 0.28);          // measured 0.34 .. 0.37
@@ -243,6 +243,69 @@ TEST(RealDataLeggedTerrain, TiltedStepsGiveOneRegionPerBlockTop) {
             << field_regions << " on the block field, " << tilted_regions << " of them tilted 10-17 deg\n";
   EXPECT_EQ(field_regions, 5);
   EXPECT_EQ(tilted_regions, 4);
+}
+
+// legged_terrain/terrain_med.pcd: a DRC field of tilted cinder blocks, same robot and sensor. The frame is
+// the sensor's, pitched ~10 deg: the floor's normal is (-0.176, 0.01, 0.984), so "up" is that normal, not
+// z. Sensor at (-0.029, -0.007, 0.088) (plane_seg's origin for this file).
+//
+// What the pictures show (levelled with --poses, cropped to the field, coloured by height): a grid of 6 x
+// 6 block places, ~0.40 m apart, between x 1.4 and 3.9 m; the tops are tilted ~15 deg in alternating
+// directions, some stand higher than their neighbours and shadow the next place. I counted about 26
+// visible tops (16 in the three nearer columns, 9-10 in the farther ones, where some tops have few points
+// and I am not sure of each); the pipeline finds 24-25 top-sized regions there (as region growing was
+// being tuned), each tilted 11.6-16.2 deg from
+// the floor and none spanning two tops. With the 2 cm default four to five regions spanned two tops
+// (0.7-0.75 m long), the same effect as D/C on tilted-steps; the test pins the preset.
+
+TEST(RealDataLeggedTerrain, TerrainMedTopsAreSeparateTiltedRegions) {
+  const std::string relative = "legged_terrain/terrain_med.pcd";
+  PLANEMAP_REQUIRE_SHARED_DATA(relative);
+  PointCloud cloud = read_shared(relative);
+  cloud.sensor_pose.translation() = Eigen::Vector3d(-0.028862, -0.007466, 0.087855);
+  PlanarRegionPipeline pipeline(legged_terrain_config());
+  const PlanarRegionResult result = pipeline.update(cloud);
+  dump("terrain_med", result);
+  ASSERT_FALSE(result.document.regions.empty());
+  // The floor in front of the field is the largest region; its normal is the up axis.
+  const PlanarRegion& floor = *std::max_element(result.document.regions.begin(), result.document.regions.end(),
+                                                [](const PlanarRegion& a, const PlanarRegion& b) { return a.area < b.area; });
+  const Eigen::Vector3d up(-0.176, 0.01, 0.984);
+  EXPECT_LE(degrees_between(floor.normal, up), 2.0) << "floor normal " << floor.normal.transpose();
+  EXPECT_GT(floor.area, 4.0);  // measured 5.4 m^2
+
+  std::map<std::int32_t, std::vector<std::size_t>> points_of_region;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (result.labels[i] >= 0) points_of_region[result.labels[i]].push_back(i);
+  // "None wider than one top": the 10-90 % extent of a region's points, along the cloud's x and y. One
+  // top gives ~0.30 m (0.8 x 0.38 m), two merged tops 0.49-0.62 m (measured with the 2 cm default), a
+  // top with a strip of its neighbour in between (measured: up to 0.43 m with the preset).
+  int tops = 0;
+  double widest = 0.0, min_tilt = 90.0, max_tilt = 0.0;
+  for (const auto& region : result.document.regions) {
+    const Eigen::Vector3d& c = region.centroid;
+    if (region.id == floor.id || c.x() < 1.4 || c.x() > 4.0 || c.y() < -1.5 || c.y() > 1.6) continue;
+    const double tilt = degrees_between(region.normal, floor.normal);
+    if (tilt > 60.0) continue;  // side faces
+    std::vector<double> xs, ys;
+    for (const std::size_t i : points_of_region[region.id]) {
+      xs.push_back(cloud.points[i].x());
+      ys.push_back(cloud.points[i].y());
+    }
+    ASSERT_FALSE(xs.empty());
+    const double extent = std::max(quantile(xs, 0.9) - quantile(xs, 0.1), quantile(ys, 0.9) - quantile(ys, 0.1));
+    widest = std::max(widest, extent);
+    min_tilt = std::min(min_tilt, tilt);
+    max_tilt = std::max(max_tilt, tilt);
+    ++tops;
+    EXPECT_LE(extent, 0.47) << "region " << region.id << " spans more than one top";
+    EXPECT_GE(tilt, 10.0) << "region " << region.id;  // measured 11.6 .. 16.2
+    EXPECT_LE(tilt, 18.0) << "region " << region.id;
+  }
+  std::cout << "[ measure  ] terrain_med: " << result.document.regions.size() << " regions, floor " << floor.area
+            << " m^2; " << tops << " regions on the block field, tilted " << min_tilt << " .. " << max_tilt
+            << " deg from the floor, widest (10-90 %) " << widest << " m\n";
+  EXPECT_GE(tops, 22);  // measured 24-25 (about 26 tops visible)
 }
 
 // ---------------------------------------------------------------------------------------------
