@@ -8,3 +8,34 @@ foreach(source ${bench_sources})
   target_compile_definitions(planemap_${name} PRIVATE PLANEMAP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   planemap_set_warnings(planemap_${name})
 endforeach()
+
+# PCL peer of the planar-region pipeline (normals + RegionGrowing + ConvexHull), benchmarks and
+# reference only: linked into planemap_planar_region_bench and planemap_peer_accuracy, never into
+# the library. Only the components it uses are requested (Debian's full PCL config drags in VTK/Qt);
+# PCL's imported targets are linked to these targets alone and its headers are SYSTEM includes, so
+# our warnings-as-errors flags do not apply to them.
+if(TARGET planemap_planar_region_bench)
+  find_package(PCL 1.13 QUIET COMPONENTS common kdtree search features segmentation surface)
+  if(PCL_FOUND)
+    message(STATUS "planemap: PCL ${PCL_VERSION} found: building the PCL planar-regions peer")
+    add_library(planemap_pcl_peer STATIC peers/pcl_planar_regions.cpp)
+    target_include_directories(planemap_pcl_peer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+    target_include_directories(planemap_pcl_peer SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_link_libraries(planemap_pcl_peer PUBLIC planemap::core
+                          PRIVATE pcl_common pcl_kdtree pcl_search pcl_features pcl_segmentation pcl_surface
+                                  pcl_sample_consensus pcl_filters)
+    if(PCL_DEFINITIONS)
+      separate_arguments(planemap_pcl_definitions UNIX_COMMAND "${PCL_DEFINITIONS}")
+      target_compile_options(planemap_pcl_peer PRIVATE ${planemap_pcl_definitions})
+    endif()
+    planemap_set_warnings(planemap_pcl_peer)
+    target_link_libraries(planemap_planar_region_bench PRIVATE planemap_pcl_peer)
+    target_compile_definitions(planemap_planar_region_bench PRIVATE PLANEMAP_HAVE_PCL=1)
+    add_executable(planemap_peer_accuracy peers/peer_accuracy.cpp)
+    target_link_libraries(planemap_peer_accuracy PRIVATE planemap_pcl_peer planemap::core)
+    planemap_set_warnings(planemap_peer_accuracy)
+  else()
+    message(STATUS "planemap: PCL >= 1.13 (common kdtree search features segmentation surface) not found: "
+                   "the PCL planar-regions peer is skipped (apt-get install libpcl-dev)")
+  endif()
+endif()
