@@ -55,7 +55,10 @@ print(" ".join(repr(x) for x in lo + hi))
 EOF
 }
 
-echo "planemap $(git -C "$here" describe --always --dirty 2>/dev/null || echo '?'), $(date -u +%FT%TZ), load:$(cut -d' ' -f1-3 /proc/loadavg)"
+# What was measured: the source tree of BUILD_DIR (its commit when it is a git checkout), when, and how busy.
+source_dir=$(sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$build/CMakeCache.txt" 2>/dev/null || true)
+commit=$(git -C "${source_dir:-/nonexistent}" describe --always --dirty 2>/dev/null || echo "not a git checkout")
+echo "planemap from ${source_dir:-?} ($commit), Open3D peer $here, $(date -u +%FT%TZ), load average $(cut -d' ' -f1-3 /proc/loadavg)"
 for scene in $scenes; do
   dir=$out/$scene
   mkdir -p "$dir"
