@@ -14,4 +14,4 @@
 # Lowering max_normal_angle_deg to 10 instead also separated the tops but left fewer points of the
 # steeper tops in their regions (66 % instead of 72 % on tilted-steps' top A).
 growing:
-  max_plane_distance: 0.01  # additive rule: node mean to region plane [m] (default 0.02)
+  max_plane_distance: 0.01  # additive rule: node mean to region plane [m] (default 0.015)

@@ -29,7 +29,8 @@ struct RegionGrowingConfig {
   double search_radius = 0.05;            ///< Growth: neighbour radius between node centres [m] (>= resolution);
                                           ///< 2.5 cells bridge the gaps between a spinning LIDAR's lines.
   double neighbourhood_radius = 0.03;     ///< A node's local plane: PCA of node means within this [m].
-  double max_plane_distance = 0.02;       ///< Additive rule: |n . mean - d| of a node to the region plane [m].
+  double max_plane_distance = 0.015;      ///< Additive rule: |n . mean - d| of a node to the region plane [m];
+                                          ///< 2 cm lets a top take in the low edge of a neighbour tilted 15 deg.
   double max_normal_angle_deg = 20.0;     ///< Additive rule: angle between node and region normals [deg].
   double seed_max_surface_variance = 0.01;///< Seeds: nodes flatter than this (lambda_min / trace).
   std::uint32_t min_neighbourhood_points = 8;  ///< Points needed in a node's neighbourhood (within search_radius)

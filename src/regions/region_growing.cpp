@@ -80,7 +80,8 @@ std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution)
 struct PlaneSums {
   Eigen::Vector3d reference = Eigen::Vector3d::Zero();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();       // of the node means
+  Eigen::Matrix3d sum_covariance = Eigen::Matrix3d::Zero();  // of the points within each node
   Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
   double count = 0.0;
   int nodes = 0;
@@ -90,8 +91,9 @@ struct PlaneSums {
     const double n = node.num_points;
     const Eigen::Vector3d m = node.mean - reference;
     sum += n * m;
-    sum_outer += n * (node.covariance + m * m.transpose());
-    normal_sum += node.normal;
+    sum_outer += n * m * m.transpose();
+    sum_covariance += n * node.covariance;
+    if (node.has_normal) normal_sum += node.normal;  // sensor-facing; a node without one has no say
     count += n;
     ++nodes;
   }
@@ -105,20 +107,25 @@ struct PlaneFit {
   Eigen::Vector3d std_devs = Eigen::Vector3d::Zero();  // largest first
 };
 
+// The plane is the PCA of the point-weighted node means: a mean averages its node's range noise,
+// and a node on the region's edge that also holds a few points of the riser or side below moves
+// its mean by a fraction of a cell instead of tilting the plane with its whole spread. The spread
+// along the normal (the StdDevThreshold's thickness) still counts every point.
 PlaneFit fit_plane(const PlaneSums& sums) {
   PlaneFit fit;
   if (sums.count <= 0.0) return fit;
   const Eigen::Vector3d mean = sums.sum / sums.count;
-  const Eigen::Matrix3d covariance = sums.sum_outer / sums.count - mean * mean.transpose();
+  const Eigen::Matrix3d mean_spread = sums.sum_outer / sums.count - mean * mean.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(covariance);
+  solver.computeDirect(mean_spread);
   const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);  // ascending
   fit.normal = solver.eigenvectors().col(0).normalized();
   // Orient like the nodes' normals, which point toward the sensor.
   if (fit.normal.dot(sums.normal_sum) < 0.0) fit.normal = -fit.normal;
   fit.centroid = sums.reference + mean;
   fit.offset = fit.normal.dot(fit.centroid);
-  fit.std_devs = {std::sqrt(eigenvalues[2]), std::sqrt(eigenvalues[1]), std::sqrt(eigenvalues[0])};
+  const double thickness = fit.normal.dot((mean_spread + sums.sum_covariance / sums.count) * fit.normal);
+  fit.std_devs = {std::sqrt(eigenvalues[2]), std::sqrt(eigenvalues[1]), std::sqrt(std::max(thickness, 0.0))};
   return fit;
 }
 
@@ -136,38 +143,54 @@ struct LocalSurface {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double surface_variance = 1.0;
   bool reliable = false;  // enough points, spread in two directions: a plane is defined
+  bool sparse = false;    // needed the widest neighbourhood: grows over the widest stencil too
 };
 
-std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, const KeyIndex& index,
-                                         const std::vector<Eigen::Vector3i>& offsets, const RegionGrowingConfig& config) {
+// PCA of the point-weighted means of a node and the nodes at @p offsets around it.
+LocalSurface fit_local_surface(const std::vector<SurfaceNode>& nodes, std::size_t i, const KeyIndex& index,
+                               const std::vector<Eigen::Vector3i>& offsets, const RegionGrowingConfig& config,
+                               Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver) {
   const double min_spread = 0.4 * config.resolution;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();
+  double count = 0.0;
+  const auto add = [&](const SurfaceNode& node) {
+    const Eigen::Vector3d m = node.mean - nodes[i].mean;
+    sum += node.num_points * m;
+    sum_outer += node.num_points * m * m.transpose();
+    count += node.num_points;
+  };
+  add(nodes[i]);
+  for (const auto& offset : offsets) {
+    const std::int32_t j = index.find(nodes[i].key + offset);
+    if (j >= 0) add(nodes[static_cast<std::size_t>(j)]);
+  }
+  const Eigen::Vector3d mean = sum / count;
+  solver.computeDirect(sum_outer / count - mean * mean.transpose());
+  const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);
+  LocalSurface surface;
+  surface.normal = solver.eigenvectors().col(0).normalized();
+  if (surface.normal.dot(nodes[i].normal) < 0.0) surface.normal = -surface.normal;  // toward the sensor
+  const double trace = eigenvalues.sum();
+  surface.surface_variance = trace > 0.0 ? eigenvalues[0] / trace : 1.0;
+  surface.reliable = count >= config.min_neighbourhood_points && eigenvalues[1] >= min_spread * min_spread;
+  return surface;
+}
+
+// Each node's local surface from its close neighbourhood; where that holds too few points or only a
+// line of them (far surfaces seen between a spinning LIDAR's scan lines), from the wider growth
+// neighbourhood instead, so that sparse surfaces can still seed and propagate.
+std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, const KeyIndex& index,
+                                         const std::vector<std::vector<Eigen::Vector3i>>& scales, const RegionGrowingConfig& config) {
   std::vector<LocalSurface> surfaces(nodes.size());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     if (nodes[i].num_points == 0) continue;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();
-    double count = 0.0;
-    const auto add = [&](const SurfaceNode& node) {
-      const Eigen::Vector3d m = node.mean - nodes[i].mean;
-      sum += node.num_points * m;
-      sum_outer += node.num_points * m * m.transpose();
-      count += node.num_points;
-    };
-    add(nodes[i]);
-    for (const auto& offset : offsets) {
-      const std::int32_t j = index.find(nodes[i].key + offset);
-      if (j >= 0) add(nodes[static_cast<std::size_t>(j)]);
+    for (std::size_t scale = 0; scale < scales.size(); ++scale) {
+      surfaces[i] = fit_local_surface(nodes, i, index, scales[scale], config, solver);
+      surfaces[i].sparse = scale > 0;
+      if (surfaces[i].reliable) break;
     }
-    const Eigen::Vector3d mean = sum / count;
-    solver.computeDirect(sum_outer / count - mean * mean.transpose());
-    const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);
-    LocalSurface& surface = surfaces[i];
-    surface.normal = solver.eigenvectors().col(0).normalized();
-    if (surface.normal.dot(nodes[i].normal) < 0.0) surface.normal = -surface.normal;  // toward the sensor
-    const double trace = eigenvalues.sum();
-    surface.surface_variance = trace > 0.0 ? eigenvalues[0] / trace : 1.0;
-    surface.reliable = count >= config.min_neighbourhood_points && eigenvalues[1] >= min_spread * min_spread;
   }
   return surfaces;
 }
@@ -197,7 +220,9 @@ class Growth {
       : nodes_(nodes), config_(config), index_(nodes),
         offsets_(neighbour_offsets(config.search_radius, config.resolution)),
         min_cos_(std::cos(config.max_normal_angle_deg * kPi / 180.0)), label_(nodes.size(), -1),
-        surfaces_(local_surfaces(nodes, index_, neighbour_offsets(config.neighbourhood_radius, config.resolution), config)) {}
+        sparse_offsets_(neighbour_offsets(2.0 * config.search_radius, config.resolution)),
+        surfaces_(local_surfaces(nodes, index_, {neighbour_offsets(config.neighbourhood_radius, config.resolution), offsets_, sparse_offsets_},
+                                 config)) {}
 
   std::vector<WorkingRegion> regions;
 
@@ -228,14 +253,14 @@ class Growth {
   // FindNeighborNodes + GrowRegion: breadth-first over radius neighbours that pass the additive
   // rule, refitting the plane as the region grows so that it follows the whole surface.
   void grow(int region) {
+    refit(region);
     WorkingRegion& r = regions[static_cast<std::size_t>(region)];
-    r.fit = fit_plane(r.sums);
-    r.plane = {r.fit.normal, r.fit.offset};
     std::vector<std::int32_t> frontier = r.nodes;
     int added = 0;
     for (std::size_t next = 0; next < frontier.size(); ++next) {
       const Eigen::Vector3i key = nodes_[static_cast<std::size_t>(frontier[next])].key;
-      for (const auto& offset : offsets_) {
+      const bool sparse = surfaces_[static_cast<std::size_t>(frontier[next])].sparse;
+      for (const auto& offset : sparse ? sparse_offsets_ : offsets_) {
         const std::int32_t j = index_.find(key + offset);
         if (j < 0) continue;
         const int other = label_[static_cast<std::size_t>(j)];
@@ -252,16 +277,65 @@ class Growth {
     refit(region);
   }
 
+  // The region's own PCA plane, once its points define one; until then (a seed of a few sparse
+  // points) the plane stays the seed's local surface.
   void refit(int region) {
     WorkingRegion& r = regions[static_cast<std::size_t>(region)];
     r.fit = fit_plane(r.sums);
-    r.plane = {r.fit.normal, r.fit.offset};
+    const double min_spread = 0.4 * config_.resolution;
+    if (r.sums.count >= config_.min_neighbourhood_points && r.fit.std_devs[1] >= min_spread) r.plane = {r.fit.normal, r.fit.offset};
+  }
+
+  /// Starts a region at @p seed with the seed's local surface as its plane.
+  void seed(int region, std::int32_t node) {
+    add(region, node);
+    const LocalSurface& surface = surfaces_[static_cast<std::size_t>(node)];
+    regions[static_cast<std::size_t>(region)].plane = {surface.normal, surface.normal.dot(nodes_[static_cast<std::size_t>(node)].mean)};
   }
 
   void release(int region) {
     for (const std::int32_t node : regions[static_cast<std::size_t>(region)].nodes) label_[static_cast<std::size_t>(node)] = -1;
     regions[static_cast<std::size_t>(region)].nodes.clear();
     regions[static_cast<std::size_t>(region)].sums = PlaneSums{};
+  }
+
+  /// Area the region's nodes cover on its plane, counted on a grid of twice the node size: a surface
+  /// seen between a spinning LIDAR's scan lines fills only some of its nodes, but its footprint at
+  /// the scale of the growth stencil is whole.
+  [[nodiscard]] double footprint_area(const WorkingRegion& region) const {
+    const Eigen::Vector3d& n = region.fit.normal;
+    const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+    const double cell = 2.0 * config_.resolution;
+    std::vector<std::uint64_t> cells;
+    cells.reserve(region.nodes.size());
+    for (const std::int32_t node : region.nodes) {
+      const Eigen::Vector3d p = nodes_[static_cast<std::size_t>(node)].mean - region.fit.centroid;
+      const auto a = static_cast<std::int64_t>(std::floor(p.dot(u) / cell)) + (1 << 20);
+      const auto b = static_cast<std::int64_t>(std::floor(p.dot(v) / cell)) + (1 << 20);
+      cells.push_back((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b));
+    }
+    std::sort(cells.begin(), cells.end());
+    const auto distinct = std::unique(cells.begin(), cells.end()) - cells.begin();
+    return static_cast<double>(distinct) * cell * cell;
+  }
+
+  /// The region's plane from its interior nodes (those with at least 7 of their 26 neighbours in the
+  /// region): a node on the rim also holds points of the riser, side or mixed returns beside it.
+  /// Regions too sparse to have an interior keep the fit over all their nodes.
+  [[nodiscard]] PlaneFit interior_fit(int region) const {
+    const WorkingRegion& r = regions[static_cast<std::size_t>(region)];
+    PlaneSums interior;
+    for (const std::int32_t node : r.nodes) {
+      const Eigen::Vector3i& key = nodes_[static_cast<std::size_t>(node)].key;
+      int members = 0;
+      for (const auto& offset : adjacent_offsets_) {
+        const std::int32_t j = index_.find(key + offset);
+        members += (j >= 0 && label_[static_cast<std::size_t>(j)] == region) ? 1 : 0;
+      }
+      if (members >= 7) interior.add(nodes_[static_cast<std::size_t>(node)]);
+    }
+    const bool enough = interior.nodes >= 10 && 3 * interior.nodes >= static_cast<int>(r.nodes.size());
+    return fit_plane(enough ? interior : r.sums);
   }
 
   /// Pairs of regions whose nodes came within the search radius of each other while growing.
@@ -285,6 +359,8 @@ class Growth {
   std::vector<Eigen::Vector3i> offsets_;
   double min_cos_;
   std::vector<std::int32_t> label_;
+  std::vector<Eigen::Vector3i> sparse_offsets_;
+  std::vector<Eigen::Vector3i> adjacent_offsets_ = neighbour_offsets(std::sqrt(3.0) * config_.resolution, config_.resolution);
   std::vector<LocalSurface> surfaces_;
   std::set<std::pair<int, int>> contacts_;
 };
@@ -297,6 +373,7 @@ void restore_regions(Growth& growth, const std::vector<GrownRegion>& previous,
     const Plane plane{previous[r].normal, previous[r].offset};
     WorkingRegion region;
     region.id = previous[r].id;
+    region.plane = plane;
     growth.regions.push_back(region);
     const int slot = static_cast<int>(growth.regions.size()) - 1;
     for (const auto& key : previous_keys[r]) {
@@ -318,7 +395,7 @@ void grow_from_seeds(Growth& growth, std::size_t num_nodes) {
     if (!growth.free(seed)) continue;
     growth.regions.emplace_back();
     const int slot = static_cast<int>(growth.regions.size()) - 1;
-    growth.add(slot, seed);
+    growth.seed(slot, seed);
     growth.grow(slot);
   }
 }
@@ -326,13 +403,12 @@ void grow_from_seeds(Growth& growth, std::size_t num_nodes) {
 // Lines 11-12: StdDevThreshold (thickness along the normal), EllipsoidalThreshold (how much of the
 // region's 2-sigma ellipse its nodes cover), and the minimum size in nodes.
 void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
-  const double node_area = config.resolution * config.resolution;
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
     if (region.nodes.empty()) continue;
-    region.fit = fit_plane(region.sums);
+    region.fit = growth.interior_fit(r);
     const double ellipse_area = kPi * 2.0 * region.fit.std_devs[0] * 2.0 * region.fit.std_devs[1];
-    const double coverage = ellipse_area > 0.0 ? static_cast<double>(region.nodes.size()) * node_area / ellipse_area : 0.0;
+    const double coverage = ellipse_area > 0.0 ? growth.footprint_area(region) / ellipse_area : 0.0;
     const bool too_small = static_cast<int>(region.nodes.size()) < config.min_region_nodes;
     // A surface is mostly cells with enough points to fix a plane; clutter is mostly stray points.
     const bool mostly_sparse = static_cast<double>(growth.count_reliable(region.nodes)) <
@@ -410,10 +486,11 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
   // Survivors keep their ids; new regions are numbered in the order they were seeded.
   regions_.clear();
   region_keys_.clear();
-  for (auto& working : growth.regions) {
+  for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
+    WorkingRegion& working = growth.regions[static_cast<std::size_t>(r)];
     if (working.nodes.empty()) continue;
     if (working.id < 0) working.id = next_id_++;
-    const PlaneFit fit = fit_plane(working.sums);
+    const PlaneFit fit = growth.interior_fit(r);
     GrownRegion region;
     region.id = working.id;
     region.normal = fit.normal;

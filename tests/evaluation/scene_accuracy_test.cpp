@@ -77,13 +77,13 @@ TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
 }
 
 INSTANTIATE_TEST_SUITE_P(HeadLidar, SceneAccuracy,
-                         // Measured on 2026-12-13: stairs 1.000 / 0.000 / 0.42 / 0.68 deg, cinder 0.999 /
-                         // 0.0003 / 0.87 / 1.15 deg, stones 0.998 / 0.0004 / 0.59 / 0.78 deg, mixed
-                         // 0.81 / 0.17 / 0.18 / 0.05 deg.
-                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.01, 0.35, 1.0},
-                                           SceneExpectation{SceneKind::kCinder, 0.99, 0.01, 0.80, 1.5},
-                                           SceneExpectation{SceneKind::kStones, 0.99, 0.01, 0.50, 1.2},
-                                           SceneExpectation{SceneKind::kMixed, 0.75, 0.25, 0.12, 0.5}),
+                         // Measured on 2026-12-13 (session 2): stairs 1.000 / 0.000 / 0.72 / 0.36 deg,
+                         // cinder 1.000 / 0.000 / 0.92 / 0.75 deg, stones 0.998 / 0.0004 / 0.81 / 0.49 deg,
+                         // mixed 0.80 / 0.14 / 0.80 / 0.05 deg.
+                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.01, 0.68, 0.5},
+                                           SceneExpectation{SceneKind::kCinder, 0.99, 0.01, 0.88, 1.0},
+                                           SceneExpectation{SceneKind::kStones, 0.99, 0.01, 0.76, 0.65},
+                                           SceneExpectation{SceneKind::kMixed, 0.75, 0.2, 0.7, 0.3}),
                          [](const auto& test_info) { return std::string(to_string(test_info.param.scene)); });
 
 }  // namespace
