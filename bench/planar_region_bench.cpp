@@ -255,8 +255,7 @@ int main(int argc, char** argv) {
 #ifdef PLANEMAP_HAVE_PCL
   std::printf("pcl_tutorial:       %s\n", planemap_bench::pcl_tutorial_settings().describe().c_str());
   std::printf("pcl_tuned:          %s\n", planemap_bench::pcl_tuned_settings().describe().c_str());
-  planemap_bench::PclPeerSettings voxel = planemap_bench::pcl_tuned_settings();
-  voxel.voxel_leaf = 0.02;
+  const planemap_bench::PclPeerSettings voxel = planemap_bench::pcl_tuned_voxel_settings();
   std::printf("pcl_tuned_voxel2cm: %s\n", voxel.describe().c_str());
 #else
   std::printf("PCL not found at configure time: the PCL peer is not built (apt-get install libpcl-dev)\n");

@@ -69,10 +69,24 @@ std::string PclPeerSettings::describe() const {
 
 PclPeerSettings pcl_tutorial_settings() { return {}; }
 
+// Tuned on stairs / cinder / stones / mixed (bench/peers/peer_accuracy.cpp, docs/BENCHMARKS.md):
+// 4 deg instead of 3 lets the growth cross the 1 cm range noise on the treads and block tops (more
+// coverage); clusters of >= 200 points instead of 50 drop the small patches whose planes tilt by
+// 2-3 deg in that noise. The curvature threshold stays at 1.0 (0.1 or 0.05 split the faces more).
 PclPeerSettings pcl_tuned_settings() {
   PclPeerSettings s;
-  s.smoothness_deg = 5.0;
-  s.curvature = 0.05;
+  s.smoothness_deg = 4.0;
+  s.min_cluster_size = 200;
+  return s;
+}
+
+// The same on a 2 cm VoxelGrid: one point per 2 cm cell like our map, so clusters of >= 50 points are
+// our min_region_nodes = 50.
+PclPeerSettings pcl_tuned_voxel_settings() {
+  PclPeerSettings s;
+  s.voxel_leaf = 0.02;
+  s.smoothness_deg = 4.0;
+  s.min_cluster_size = 50;
   return s;
 }
 

@@ -34,8 +34,10 @@ struct PclPeerSettings {
 
 /// PCL's tutorial parameters ("Region growing segmentation"), as they are.
 [[nodiscard]] PclPeerSettings pcl_tutorial_settings();
-/// The tutorial's, tuned a little on the four accuracy scenes (see docs/BENCHMARKS.md).
+/// The tutorial's, tuned a little on the four accuracy scenes (see docs/BENCHMARKS.md): 4 deg, clusters >= 200.
 [[nodiscard]] PclPeerSettings pcl_tuned_settings();
+/// Tuned, after a 2 cm pcl::VoxelGrid: 4 deg, clusters >= 50 (our 50-node minimum at 2 cm).
+[[nodiscard]] PclPeerSettings pcl_tuned_voxel_settings();
 
 struct PclPeerResult {
   planemap::RegionsDocument document;  ///< World frame; timings_ms: voxel, normals, growing, hulls, total

@@ -5,8 +5,8 @@
 // scene and method, in the test's format.
 //
 //   planemap_peer_accuracy                       # planemap, PCL tutorial, PCL tuned, PCL tuned + VoxelGrid 2 cm
-//   planemap_peer_accuracy --scene cinder --only-pcl --smoothness 5 --curvature 0.05 --k 50 --neighbours 30 --voxel 0
-//       (a custom PCL setting instead of the three fixed ones, for tuning)
+//   planemap_peer_accuracy --scene cinder --only-pcl --smoothness 5 --curvature 1 --min-cluster 200 --voxel 0
+//       (one custom PCL setting, starting from the tuned one, instead of the three fixed ones: for tuning)
 //
 // planemap runs exactly as in the test (one pipeline, update per sweep, labels of each update
 // concatenated). PCL is not incremental: it segments the 4 filtered sweeps together (the same points
@@ -133,11 +133,9 @@ int main(int argc, char** argv) {
   if (custom) {
     methods.emplace_back("PCL-custom", *custom);
   } else {
-    PclPeerSettings voxel = planemap_bench::pcl_tuned_settings();
-    voxel.voxel_leaf = 0.02;
     methods = {{"PCL-tutorial", planemap_bench::pcl_tutorial_settings()},
                {"PCL-tuned", planemap_bench::pcl_tuned_settings()},
-               {"PCL-tuned-voxel2cm", voxel}};
+               {"PCL-tuned-voxel2cm", planemap_bench::pcl_tuned_voxel_settings()}};
   }
   for (const auto& [name, settings] : methods) std::cout << name << ": " << settings.describe() << "\n";
   for (const SceneKind scene : scenes) {
