@@ -7,8 +7,8 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
-#include <set>
 #include <utility>
 #include <string>
 
@@ -19,31 +19,40 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Open-addressing table from a cell key to a node index: the neighbour search does ~30 lookups per
-// node, so this is the hot loop of region growing.
+// From a cell key to a node index: the neighbour searches do ~100 lookups per node, so this is the
+// hot loop of region growing. Two levels, like the map: an open-addressing table of 8^3-cell bricks
+// (small enough to stay in cache), then the brick's dense array of node indices, so that the
+// neighbours of a node are a few cache lines away from each other instead of anywhere in one big
+// hash table.
 class KeyIndex {
  public:
   explicit KeyIndex(const std::vector<SurfaceNode>& nodes) {
-    std::size_t capacity = 16;
-    while (capacity < 2 * nodes.size()) capacity *= 2;
-    mask_ = capacity - 1;
-    slots_.assign(capacity, Slot{});
-    for (std::size_t i = 0; i < nodes.size(); ++i) insert(pack(nodes[i].key), static_cast<std::int32_t>(i));
+    std::vector<Eigen::Vector3i> keys;
+    keys.reserve(nodes.size());
+    for (const auto& node : nodes) keys.push_back(node.key);
+    build(keys);
   }
+  explicit KeyIndex(const std::vector<Eigen::Vector3i>& keys) { build(keys); }
 
   [[nodiscard]] std::int32_t find(const Eigen::Vector3i& key) const {
-    const std::uint64_t packed = pack(key);
-    for (std::size_t slot = hash(packed) & mask_;; slot = (slot + 1) & mask_) {
-      if (slots_[slot].index < 0) return -1;
-      if (slots_[slot].key == packed) return slots_[slot].index;
-    }
+    const std::int32_t brick = find_brick(pack(brick_of(key)));
+    return brick < 0 ? -1 : cells_[static_cast<std::size_t>(brick) * kBrickCells + cell_in_brick(key)];
   }
 
  private:
+  static constexpr int kBrickShift = 3;
+  static constexpr std::size_t kBrickCells = std::size_t{1} << (3 * kBrickShift);
   struct Slot {
     std::uint64_t key = 0;
     std::int32_t index = -1;
   };
+  static Eigen::Vector3i brick_of(const Eigen::Vector3i& key) {
+    return {key.x() >> kBrickShift, key.y() >> kBrickShift, key.z() >> kBrickShift};
+  }
+  static std::size_t cell_in_brick(const Eigen::Vector3i& key) {
+    constexpr int kMask = (1 << kBrickShift) - 1;
+    return static_cast<std::size_t>((key.x() & kMask) | ((key.y() & kMask) << kBrickShift) | ((key.z() & kMask) << (2 * kBrickShift)));
+  }
   static std::uint64_t pack(const Eigen::Vector3i& key) {
     const auto field = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
     return field(key.x()) | (field(key.y()) << 21) | (field(key.z()) << 42);
@@ -54,12 +63,35 @@ class KeyIndex {
     key ^= key >> 33;
     return static_cast<std::size_t>(key);
   }
-  void insert(std::uint64_t key, std::int32_t index) {
-    std::size_t slot = hash(key) & mask_;
-    while (slots_[slot].index >= 0 && slots_[slot].key != key) slot = (slot + 1) & mask_;
-    slots_[slot] = {key, index};
+  [[nodiscard]] std::int32_t find_brick(std::uint64_t packed) const {
+    for (std::size_t slot = hash(packed) & mask_;; slot = (slot + 1) & mask_) {
+      if (slots_[slot].index < 0) return -1;
+      if (slots_[slot].key == packed) return slots_[slot].index;
+    }
+  }
+  // Two passes: number the bricks, then fill their cells, so the dense arrays are allocated once.
+  void build(const std::vector<Eigen::Vector3i>& keys) {
+    std::vector<std::uint64_t> bricks(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) bricks[i] = pack(brick_of(keys[i]));
+    std::vector<std::uint64_t> distinct = bricks;
+    std::sort(distinct.begin(), distinct.end());
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+    std::size_t capacity = 16;
+    while (capacity < 2 * distinct.size()) capacity *= 2;
+    mask_ = capacity - 1;
+    slots_.assign(capacity, Slot{});
+    for (std::size_t b = 0; b < distinct.size(); ++b) {
+      std::size_t slot = hash(distinct[b]) & mask_;
+      while (slots_[slot].index >= 0) slot = (slot + 1) & mask_;
+      slots_[slot] = {distinct[b], static_cast<std::int32_t>(b)};
+    }
+    cells_.assign(distinct.size() * kBrickCells, -1);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      cells_[static_cast<std::size_t>(find_brick(bricks[i])) * kBrickCells + cell_in_brick(keys[i])] = static_cast<std::int32_t>(i);
+    }
   }
   std::vector<Slot> slots_;
+  std::vector<std::int32_t> cells_;  // per brick, kBrickCells node indices (-1: none)
   std::size_t mask_ = 0;
 };
 
@@ -75,6 +107,51 @@ std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution)
       }
   return offsets;
 }
+
+// Nodes grouped by the cell of twice the node size that holds them. The wide neighbourhood of a
+// sparse node (10 cm: ~500 node cells, most of them empty) is visited as ~80 of these instead.
+class CoarseCells {
+ public:
+  explicit CoarseCells(const std::vector<SurfaceNode>& nodes) : order_(nodes.size()) {
+    std::iota(order_.begin(), order_.end(), 0);
+    const auto packed = [&](std::int32_t i) { return pack(coarse(nodes[static_cast<std::size_t>(i)].key)); };
+    std::sort(order_.begin(), order_.end(), [&](std::int32_t a, std::int32_t b) { return packed(a) < packed(b); });
+    std::vector<Eigen::Vector3i> keys;
+    for (std::size_t k = 0; k < order_.size(); ++k) {
+      if (k > 0 && packed(order_[k]) == packed(order_[k - 1])) continue;
+      keys.push_back(coarse(nodes[static_cast<std::size_t>(order_[k])].key));
+      begin_.push_back(static_cast<std::int32_t>(k));
+    }
+    begin_.push_back(static_cast<std::int32_t>(order_.size()));
+    index_ = std::make_unique<KeyIndex>(keys);
+  }
+
+  static Eigen::Vector3i coarse(const Eigen::Vector3i& key) { return {key.x() >> 1, key.y() >> 1, key.z() >> 1}; }
+
+  /// Calls @p visit with every node in the coarse cells at @p offsets (and the cell itself) around
+  /// the coarse cell of @p key.
+  template <class Visit>
+  void for_each_node(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets, Visit&& visit) const {
+    const Eigen::Vector3i centre = coarse(key);
+    visit_cell(centre, visit);
+    for (const auto& offset : offsets) visit_cell(centre + offset, visit);
+  }
+
+ private:
+  template <class Visit>
+  void visit_cell(const Eigen::Vector3i& cell, Visit& visit) const {
+    const std::int32_t c = index_->find(cell);
+    if (c < 0) return;
+    for (std::int32_t k = begin_[static_cast<std::size_t>(c)]; k < begin_[static_cast<std::size_t>(c) + 1]; ++k) visit(order_[static_cast<std::size_t>(k)]);
+  }
+  static std::uint64_t pack(const Eigen::Vector3i& key) {
+    const auto field = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
+    return field(key.x()) | (field(key.y()) << 21) | (field(key.z()) << 42);
+  }
+  std::vector<std::int32_t> order_;  // node indices sorted by coarse cell
+  std::vector<std::int32_t> begin_;  // per coarse cell, its first position in order_
+  std::unique_ptr<KeyIndex> index_;
+};
 
 // Sums of the points of many nodes, relative to a reference point for numerical conditioning.
 struct PlaneSums {
@@ -146,51 +223,74 @@ struct LocalSurface {
   bool sparse = false;    // needed the widest neighbourhood: grows over the widest stencil too
 };
 
-// PCA of the point-weighted means of a node and the nodes at @p offsets around it.
-LocalSurface fit_local_surface(const std::vector<SurfaceNode>& nodes, std::size_t i, const KeyIndex& index,
-                               const std::vector<Eigen::Vector3i>& offsets, const RegionGrowingConfig& config,
-                               Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver) {
-  const double min_spread = 0.4 * config.resolution;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();
-  double count = 0.0;
-  const auto add = [&](const SurfaceNode& node) {
-    const Eigen::Vector3d m = node.mean - nodes[i].mean;
-    sum += node.num_points * m;
-    sum_outer += node.num_points * m * m.transpose();
-    count += node.num_points;
-  };
-  add(nodes[i]);
-  for (const auto& offset : offsets) {
-    const std::int32_t j = index.find(nodes[i].key + offset);
-    if (j >= 0) add(nodes[static_cast<std::size_t>(j)]);
+// PCA of the point-weighted means of a node and its neighbours, accumulated relative to the node.
+class LocalPca {
+ public:
+  explicit LocalPca(const SurfaceNode& centre) : centre_(centre) {}
+  void add(const SurfaceNode& node) {
+    const Eigen::Vector3d m = node.mean - centre_.mean;
+    sum_ += node.num_points * m;
+    sum_outer_ += node.num_points * m * m.transpose();
+    count_ += node.num_points;
   }
-  const Eigen::Vector3d mean = sum / count;
-  solver.computeDirect(sum_outer / count - mean * mean.transpose());
-  const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);
-  LocalSurface surface;
-  surface.normal = solver.eigenvectors().col(0).normalized();
-  if (surface.normal.dot(nodes[i].normal) < 0.0) surface.normal = -surface.normal;  // toward the sensor
-  const double trace = eigenvalues.sum();
-  surface.surface_variance = trace > 0.0 ? eigenvalues[0] / trace : 1.0;
-  surface.reliable = count >= config.min_neighbourhood_points && eigenvalues[1] >= min_spread * min_spread;
-  return surface;
-}
+  [[nodiscard]] LocalSurface surface(const RegionGrowingConfig& config, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver) const {
+    const double min_spread = 0.4 * config.resolution;
+    const Eigen::Vector3d mean = sum_ / count_;
+    solver.computeDirect(sum_outer_ / count_ - mean * mean.transpose());
+    const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);
+    LocalSurface surface;
+    surface.normal = solver.eigenvectors().col(0).normalized();
+    if (surface.normal.dot(centre_.normal) < 0.0) surface.normal = -surface.normal;  // toward the sensor
+    const double trace = eigenvalues.sum();
+    surface.surface_variance = trace > 0.0 ? eigenvalues[0] / trace : 1.0;
+    surface.reliable = count_ >= config.min_neighbourhood_points && eigenvalues[1] >= min_spread * min_spread;
+    return surface;
+  }
+
+ private:
+  const SurfaceNode& centre_;
+  Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_outer_ = Eigen::Matrix3d::Zero();
+  double count_ = 0.0;
+};
+
+// The neighbour stencils of region growing: node cells within the close and the search radius, and
+// coarse cells within twice the search radius for sparse nodes.
+struct Stencils {
+  std::vector<Eigen::Vector3i> close, search, sparse_coarse;
+  explicit Stencils(const RegionGrowingConfig& config)
+      : close(neighbour_offsets(config.neighbourhood_radius, config.resolution)),
+        search(neighbour_offsets(config.search_radius, config.resolution)),
+        sparse_coarse(neighbour_offsets(4.0 * config.resolution, 2.0 * config.resolution)) {}
+};
 
 // Each node's local surface from its close neighbourhood; where that holds too few points or only a
-// line of them (far surfaces seen between a spinning LIDAR's scan lines), from the wider growth
-// neighbourhood instead, so that sparse surfaces can still seed and propagate.
-std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, const KeyIndex& index,
-                                         const std::vector<std::vector<Eigen::Vector3i>>& scales, const RegionGrowingConfig& config) {
+// line of them (far surfaces seen between a spinning LIDAR's scan lines), from the search radius,
+// then from twice that, so that sparse surfaces can still seed and propagate.
+std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, const KeyIndex& index, const CoarseCells& coarse,
+                                         const Stencils& stencils, const RegionGrowingConfig& config) {
   std::vector<LocalSurface> surfaces(nodes.size());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  const auto over_cells = [&](std::size_t i, const std::vector<Eigen::Vector3i>& offsets) {
+    LocalPca pca(nodes[i]);
+    pca.add(nodes[i]);
+    for (const auto& offset : offsets) {
+      const std::int32_t j = index.find(nodes[i].key + offset);
+      if (j >= 0) pca.add(nodes[static_cast<std::size_t>(j)]);
+    }
+    return pca.surface(config, solver);
+  };
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     if (nodes[i].num_points == 0) continue;
-    for (std::size_t scale = 0; scale < scales.size(); ++scale) {
-      surfaces[i] = fit_local_surface(nodes, i, index, scales[scale], config, solver);
-      surfaces[i].sparse = scale > 0;
-      if (surfaces[i].reliable) break;
-    }
+    surfaces[i] = over_cells(i, stencils.close);
+    if (surfaces[i].reliable) continue;
+    surfaces[i] = over_cells(i, stencils.search);
+    surfaces[i].sparse = true;
+    if (surfaces[i].reliable) continue;
+    LocalPca pca(nodes[i]);
+    coarse.for_each_node(nodes[i].key, stencils.sparse_coarse, [&](std::int32_t j) { pca.add(nodes[static_cast<std::size_t>(j)]); });
+    surfaces[i] = pca.surface(config, solver);
+    surfaces[i].sparse = true;
   }
   return surfaces;
 }
@@ -211,18 +311,16 @@ struct WorkingRegion {
   PlaneSums sums;
   Plane plane{Eigen::Vector3d::UnitZ(), 0.0};
   PlaneFit fit;
+  bool merged = false;  // took in another region after its thresholds: its interior fit is stale
 };
 
 // State of one update: the node index, the neighbour stencil and the region of each node.
 class Growth {
  public:
   Growth(const std::vector<SurfaceNode>& nodes, const RegionGrowingConfig& config)
-      : nodes_(nodes), config_(config), index_(nodes),
-        offsets_(neighbour_offsets(config.search_radius, config.resolution)),
+      : nodes_(nodes), config_(config), index_(nodes), coarse_(nodes), stencils_(config),
         min_cos_(std::cos(config.max_normal_angle_deg * kPi / 180.0)), label_(nodes.size(), -1),
-        sparse_offsets_(neighbour_offsets(2.0 * config.search_radius, config.resolution)),
-        surfaces_(local_surfaces(nodes, index_, {neighbour_offsets(config.neighbourhood_radius, config.resolution), offsets_, sparse_offsets_},
-                                 config)) {}
+        surfaces_(local_surfaces(nodes, index_, coarse_, stencils_, config)) {}
 
   std::vector<WorkingRegion> regions;
 
@@ -258,20 +356,29 @@ class Growth {
     std::vector<std::int32_t> frontier = r.nodes;
     int added = 0;
     for (std::size_t next = 0; next < frontier.size(); ++next) {
-      const Eigen::Vector3i key = nodes_[static_cast<std::size_t>(frontier[next])].key;
-      const bool sparse = surfaces_[static_cast<std::size_t>(frontier[next])].sparse;
-      for (const auto& offset : sparse ? sparse_offsets_ : offsets_) {
-        const std::int32_t j = index_.find(key + offset);
-        if (j < 0) continue;
+      const std::int32_t from = frontier[next];
+      const auto visit = [&](std::int32_t j) {
         const int other = label_[static_cast<std::size_t>(j)];
         if (other >= 0) {
-          if (other != region) contacts_.insert(std::minmax(region, other));  // for MergeRegions
-          continue;
+          // For MergeRegions; a frontier usually meets the same neighbour many times in a row.
+          const std::pair<int, int> contact = std::minmax(region, other);
+          if (other != region && (contacts_.empty() || contacts_.back() != contact)) contacts_.push_back(contact);
+          return;
         }
-        if (!accepts(regions[static_cast<std::size_t>(region)].plane, j)) continue;
+        if (!accepts(regions[static_cast<std::size_t>(region)].plane, j)) return;
         add(region, j);
         if (reliable(j)) frontier.push_back(j);
         if (++added % config_.refit_interval == 0) refit(region);
+      };
+      const Eigen::Vector3i key = nodes_[static_cast<std::size_t>(from)].key;
+      if (surfaces_[static_cast<std::size_t>(from)].sparse) {
+        // A sparse surface: its scan lines lie further apart than the search radius.
+        coarse_.for_each_node(key, stencils_.sparse_coarse, visit);
+        continue;
+      }
+      for (const auto& offset : stencils_.search) {
+        const std::int32_t j = index_.find(key + offset);
+        if (j >= 0) visit(j);
       }
     }
     refit(region);
@@ -338,10 +445,16 @@ class Growth {
     return fit_plane(enough ? interior : r.sums);
   }
 
-  /// Pairs of regions whose nodes came within the search radius of each other while growing.
-  [[nodiscard]] const std::set<std::pair<int, int>>& contacts() const noexcept { return contacts_; }
+  /// Pairs of regions whose nodes came within the search radius of each other while growing, sorted
+  /// and distinct.
+  [[nodiscard]] const std::vector<std::pair<int, int>>& contacts() {
+    std::sort(contacts_.begin(), contacts_.end());
+    contacts_.erase(std::unique(contacts_.begin(), contacts_.end()), contacts_.end());
+    return contacts_;
+  }
 
   void relabel(int from, int to) {
+    regions[static_cast<std::size_t>(to)].merged = true;
     for (const std::int32_t node : regions[static_cast<std::size_t>(from)].nodes) {
       label_[static_cast<std::size_t>(node)] = to;
       regions[static_cast<std::size_t>(to)].sums.add(nodes_[static_cast<std::size_t>(node)]);
@@ -356,13 +469,13 @@ class Growth {
   const std::vector<SurfaceNode>& nodes_;
   const RegionGrowingConfig& config_;
   KeyIndex index_;
-  std::vector<Eigen::Vector3i> offsets_;
+  CoarseCells coarse_;
+  Stencils stencils_;
   double min_cos_;
   std::vector<std::int32_t> label_;
-  std::vector<Eigen::Vector3i> sparse_offsets_;
   std::vector<Eigen::Vector3i> adjacent_offsets_ = neighbour_offsets(std::sqrt(3.0) * config_.resolution, config_.resolution);
   std::vector<LocalSurface> surfaces_;
-  std::set<std::pair<int, int>> contacts_;
+  std::vector<std::pair<int, int>> contacts_;
 };
 
 // The paper's incremental update: nodes of an existing region that still pass its additive rule
@@ -406,14 +519,17 @@ void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
     if (region.nodes.empty()) continue;
+    if (static_cast<int>(region.nodes.size()) < config.min_region_nodes) {  // most seeds: no plane fit needed
+      growth.release(r);
+      continue;
+    }
     region.fit = growth.interior_fit(r);
     const double ellipse_area = kPi * 2.0 * region.fit.std_devs[0] * 2.0 * region.fit.std_devs[1];
     const double coverage = ellipse_area > 0.0 ? growth.footprint_area(region) / ellipse_area : 0.0;
-    const bool too_small = static_cast<int>(region.nodes.size()) < config.min_region_nodes;
     // A surface is mostly cells with enough points to fix a plane; clutter is mostly stray points.
     const bool mostly_sparse = static_cast<double>(growth.count_reliable(region.nodes)) <
                                config.min_reliable_node_fraction * static_cast<double>(region.nodes.size());
-    if (too_small || mostly_sparse || region.fit.std_devs[2] > config.max_thickness_std || coverage < config.min_ellipse_coverage) {
+    if (mostly_sparse || region.fit.std_devs[2] > config.max_thickness_std || coverage < config.min_ellipse_coverage) {
       growth.release(r);
     }
   }
@@ -490,7 +606,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
     WorkingRegion& working = growth.regions[static_cast<std::size_t>(r)];
     if (working.nodes.empty()) continue;
     if (working.id < 0) working.id = next_id_++;
-    const PlaneFit fit = growth.interior_fit(r);
+    const PlaneFit fit = working.merged ? growth.interior_fit(r) : working.fit;  // the thresholds' fit
     GrownRegion region;
     region.id = working.id;
     region.normal = fit.normal;
