@@ -119,7 +119,7 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
   std::vector<Eigen::Vector3f> points_map;
   points_map.reserve(kept.size());
   for (const std::size_t i : kept) points_map.push_back((T_map_points * cloud.points[i].cast<double>()).cast<float>());
-  const Eigen::Vector3d sensor_map = T_map_cloud * cloud.sensor_pose.translation();
+  const Eigen::Vector3d sensor_map = T_map_points * cloud.sensor_origin();  // like the points, relative to origin
   if (!points_map.empty()) (void)map_.insert(points_map, sensor_map.cast<float>());
   timings["map"] = ms_since(stage);
 

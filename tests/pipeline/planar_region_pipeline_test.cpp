@@ -93,6 +93,27 @@ TEST(PlanarRegionPipeline, IdsStayStableOverUpdates) {
   EXPECT_EQ(second.document.timings_ms.count("total"), 1U);
 }
 
+TEST(PlanarRegionPipeline, AnOriginOffsetMovesTheRegionsAndNotTheSensor) {
+  // The same points and sensor pose, relative to an origin 2 km away (whole cells, so the map's
+  // cells line up): the rays start at the sensor, and every region moves by the origin.
+  const PointCloud local = floor_and_step(5);
+  PointCloud offset = local;
+  offset.origin = Eigen::Vector3d(1000.0, -2000.0, 50.0);
+  PlanarRegionPipeline a, b;
+  const PlanarRegionResult near = a.update(local);
+  const PlanarRegionResult far = b.update(offset);
+  ASSERT_EQ(near.document.regions.size(), 2U);
+  ASSERT_EQ(far.document.regions.size(), near.document.regions.size());
+  for (std::size_t r = 0; r < near.document.regions.size(); ++r) {
+    const PlanarRegion& n = near.document.regions[r];
+    const PlanarRegion& f = far.document.regions[r];
+    EXPECT_LT((f.centroid - (n.centroid + offset.origin)).norm(), 1e-3) << r;
+    EXPECT_GT(f.normal.dot(n.normal), std::cos(0.1 * 3.14159265358979 / 180.0)) << r;
+    EXPECT_NEAR(f.area, n.area, 0.02 * n.area) << r;
+  }
+  EXPECT_EQ(far.labels, near.labels);
+}
+
 TEST(PlanarRegionPipeline, EmptyAndAllNaNCloudsGiveNoRegions) {
   PlanarRegionPipeline pipeline;
   EXPECT_TRUE(pipeline.update(PointCloud{}).document.regions.empty());
