@@ -38,9 +38,12 @@ void print_line(const std::string& method, SceneKind scene, const RegionEvaluati
             << "  (" << static_cast<int>(ms) << " ms)\n";
 }
 
-RegionEvaluationSettings test_settings() {
+// As scene_accuracy_test: 2 cm area samples, and only face points inside the pipeline's bounding box
+// count as observed.
+RegionEvaluationSettings test_settings(const PlanarRegionConfig& config) {
   RegionEvaluationSettings settings;
-  settings.sample_spacing = 0.02;  // as scene_accuracy_test
+  settings.sample_spacing = 0.02;
+  settings.observed_region = Eigen::AlignedBox3d(config.box.min_corner, config.box.max_corner);
   return settings;
 }
 
@@ -60,7 +63,7 @@ void run_planemap(SceneKind scene, const Simulation& sim, const PlanarRegionConf
     labels.insert(labels.end(), result.labels.begin(), result.labels.end());
   }
   const double ms = ms_since(start);
-  print_line("planemap", scene, evaluate_regions(result.document, clouds, labels, sim.truth, test_settings()), ms);
+  print_line("planemap", scene, evaluate_regions(result.document, clouds, labels, sim.truth, test_settings(config)), ms);
 }
 
 void run_pcl(const std::string& method, SceneKind scene, const Simulation& sim, const PlanarRegionConfig& config,
@@ -83,7 +86,7 @@ void run_pcl(const std::string& method, SceneKind scene, const Simulation& sim, 
   const double ms = ms_since(start);
   std::vector<std::int32_t> labels(offset, -1);
   for (std::size_t k = 0; k < points.size(); ++k) labels[global_index[k]] = result.labels[k];
-  print_line(method, scene, evaluate_regions(result.document, clouds, labels, sim.truth, test_settings()), ms);
+  print_line(method, scene, evaluate_regions(result.document, clouds, labels, sim.truth, test_settings(config)), ms);
 }
 
 }  // namespace
