@@ -14,6 +14,7 @@ struct RegionsOptions {
   std::vector<std::filesystem::path> inputs;
   std::filesystem::path output = "regions.json";
   std::filesystem::path labels_out, png, ply, octomap, poses;
+  std::vector<double> sensor_origin;  ///< Overrides each input's sensor position (world frame of the file) [m].
 };
 
 }  // namespace
@@ -61,16 +62,26 @@ void add_regions_command(CLI::App& app, Context& context) {
   command->add_option("--ply", options.ply, "The convex polygons as a PLY mesh");
   command->add_option("--octomap", options.octomap, "The occupancy map as OctoMap .bt or .ot");
   command->add_option("--poses", options.poses, "KITTI pose file, one T_map_sensor per input (default: each PCD's VIEWPOINT)");
+  command->add_option("--sensor-origin", options.sensor_origin,
+                      "X Y Z: where the sensor was, in the inputs' coordinates [m], for files without a VIEWPOINT "
+                      "(free-space rays and normal orientation start there)")
+      ->expected(3);
   command->footer(
       "Examples:\n"
       "  planemap regions demo/scan_000000.pcd -o regions.json --png regions.png\n"
       "  planemap regions scans/*.bin --poses poses.txt -o map.json --labels-out labels.bin --octomap map.bt\n"
-      "  planemap regions ../shared/data/legged_terrain/tilted-steps.pcd --ply steps.ply");
+      "  planemap --config config/legged-terrain.yaml regions ../shared/data/legged_terrain/tilted-steps.pcd \\\n"
+      "      --sensor-origin 0.248 0.012 1.806 --ply steps.ply");
   command->callback([&context] {
     std::vector<PointCloud> clouds;
     std::size_t points = 0;
     for (const auto& input : options.inputs) {
       clouds.push_back(read_cloud(input));
+      if (!options.sensor_origin.empty()) {
+        const Eigen::Vector3d sensor(options.sensor_origin[0], options.sensor_origin[1], options.sensor_origin[2]);
+        if (!sensor.allFinite()) throw InvalidArgument("--sensor-origin must be finite");
+        clouds.back().sensor_pose.translation() = sensor - clouds.back().origin;
+      }
       points += clouds.back().size();
     }
     std::vector<Eigen::Isometry3d> poses;

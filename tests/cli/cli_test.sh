@@ -66,6 +66,13 @@ check "png, ply, octomap written" test -s "$work/r.png" -a -s "$work/r.ply" -a -
 expect 0 "regions with a KITTI pose file" -- "$planemap" regions "$work/street"/scan_00000[01].pcd --poses "$work/street/poses.txt" \
   -o "$work/street.json" --png "$work/street.png"
 check "street regions written" grep -q '"frame": "map"' "$work/street.json"
+expect 0 "regions with the sensor origin given" -- "$planemap" regions "$work/sim/scan_000000.pcd" --sensor-origin -2.1 0 1.6 \
+  -o "$work/r_origin.json"
+check "same regions as from the VIEWPOINT" test "$(grep -c '"id"' "$work/r_origin.json")" -eq "$(grep -c '"id"' "$work/r.json")"
+expect 0 "regions with the sensor 1 km away" -- "$planemap" regions "$work/sim/scan_000000.pcd" --sensor-origin 1000 0 0 \
+  -o "$work/r_far.json"
+check "no hits within the map's range of a sensor 1 km away" test "$(grep -c '"id"' "$work/r_far.json")" -eq 0
+expect 2 "--sensor-origin needs 3 numbers" -- "$planemap" regions "$work/sim/scan_000000.pcd" --sensor-origin 1 2 -o "$work/r3.json"
 expect 3 "poses count mismatch" -- "$planemap" regions "$work/sim/scan_000000.pcd" --poses "$work/street/poses.txt" -o "$work/r2.json"
 check "no output on failure" test ! -e "$work/r2.json"
 
