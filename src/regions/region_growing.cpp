@@ -114,7 +114,9 @@ class CoarseCells {
  public:
   explicit CoarseCells(const std::vector<SurfaceNode>& nodes) : order_(nodes.size()) {
     std::iota(order_.begin(), order_.end(), 0);
-    const auto packed = [&](std::int32_t i) { return pack(coarse(nodes[static_cast<std::size_t>(i)].key)); };
+    std::vector<std::uint64_t> cell_of(nodes.size());
+    for (std::size_t i = 0; i < nodes.size(); ++i) cell_of[i] = pack(coarse(nodes[i].key));
+    const auto packed = [&](std::int32_t i) { return cell_of[static_cast<std::size_t>(i)]; };
     std::sort(order_.begin(), order_.end(), [&](std::int32_t a, std::int32_t b) { return packed(a) < packed(b); });
     std::vector<Eigen::Vector3i> keys;
     for (std::size_t k = 0; k < order_.size(); ++k) {
@@ -234,6 +236,7 @@ class LocalPca {
     count_ += node.num_points;
   }
   [[nodiscard]] LocalSurface surface(const RegionGrowingConfig& config, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver) const {
+    if (count_ < config.min_neighbourhood_points) return {};  // too few points for a plane: no solve
     const double min_spread = 0.4 * config.resolution;
     const Eigen::Vector3d mean = sum_ / count_;
     solver.computeDirect(sum_outer_ / count_ - mean * mean.transpose());
