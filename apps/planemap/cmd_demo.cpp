@@ -36,14 +36,9 @@ void add_demo_command(CLI::App& app, Context& context) {
     PlanarRegionConfig regions_config = context.config.regions;
     if (!regions_config.use_box_filter) {
       regions_config.use_box_filter = true;
-      regions_config.box.min_corner = regions_config.box.max_corner = simulation.truth.faces.back().outline.front();
-      for (const auto& face : simulation.truth.faces) {
-        if (face.id == 0) continue;  // the ground is unbounded
-        for (const auto& v : face.outline) {
-          regions_config.box.min_corner = regions_config.box.min_corner.cwiseMin(v - Eigen::Vector3d::Constant(0.5));
-          regions_config.box.max_corner = regions_config.box.max_corner.cwiseMax(v + Eigen::Vector3d::Constant(0.5));
-        }
-      }
+      const Eigen::AlignedBox3d terrain = simulation.truth.terrain_bounds(0.5);
+      regions_config.box.min_corner = terrain.min();
+      regions_config.box.max_corner = terrain.max();
     }
     PlanarRegionPipeline pipeline(regions_config);
     const RegionsRun run = run_regions(pipeline, clouds, {}, true);

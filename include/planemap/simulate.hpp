@@ -125,6 +125,9 @@ struct GroundTruth {
   [[nodiscard]] const GroundTruthFace* find_face(std::int32_t id) const noexcept;
   /// The object with this id, or nullptr.
   [[nodiscard]] const GroundTruthObject* find_object(std::int32_t id) const noexcept;
+  /// Bounds of every face but the unbounded ground (id 0), grown by @p margin [m] on each side: the
+  /// terrain a bounding-box filter should keep. Empty when there is no such face.
+  [[nodiscard]] Eigen::AlignedBox3d terrain_bounds(double margin) const;
 };
 
 struct SimulatedScan {

@@ -64,6 +64,19 @@ SensorKind sensor_from_string(std::string_view name) {
   throw InvalidArgument("unknown sensor '" + std::string(name) + "' (valid: " + valid_names(all_sensors()) + ")");
 }
 
+Eigen::AlignedBox3d GroundTruth::terrain_bounds(double margin) const {
+  Eigen::AlignedBox3d bounds;
+  for (const auto& face : faces) {
+    if (face.id == 0) continue;  // the ground is unbounded
+    for (const auto& v : face.outline) bounds.extend(v);
+  }
+  if (!bounds.isEmpty()) {
+    bounds.min().array() -= margin;
+    bounds.max().array() += margin;
+  }
+  return bounds;
+}
+
 const GroundTruthFace* GroundTruth::find_face(std::int32_t id) const noexcept {
   // simulate() assigns ids in order, so faces are sorted by id: binary search first.
   const auto it = std::lower_bound(faces.begin(), faces.end(), id,

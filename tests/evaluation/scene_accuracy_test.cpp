@@ -25,16 +25,10 @@ class SceneAccuracy : public ::testing::TestWithParam<SceneExpectation> {};
 
 // The bounding box filter around everything but the ground, as the demo does.
 BoxFilterConfig terrain_box(const GroundTruth& truth) {
+  const Eigen::AlignedBox3d terrain = truth.terrain_bounds(0.5);
   BoxFilterConfig box;
-  box.min_corner = Eigen::Vector3d::Constant(1e9);
-  box.max_corner = Eigen::Vector3d::Constant(-1e9);
-  for (const auto& face : truth.faces) {
-    if (face.id == 0) continue;
-    for (const auto& v : face.outline) {
-      box.min_corner = box.min_corner.cwiseMin(v - Eigen::Vector3d::Constant(0.5));
-      box.max_corner = box.max_corner.cwiseMax(v + Eigen::Vector3d::Constant(0.5));
-    }
-  }
+  box.min_corner = terrain.min();
+  box.max_corner = terrain.max();
   return box;
 }
 

@@ -106,6 +106,23 @@ TEST(Scenes, StairsHaveSixRisesOfEighteenCentimetres) {
   }
 }
 
+TEST(Scenes, TerrainBoundsHoldEveryFaceButTheGroundPlusTheMargin) {
+  const GroundTruth truth = scene_ground_truth(SceneKind::kStairs);
+  const Eigen::AlignedBox3d tight = truth.terrain_bounds(0.0), loose = truth.terrain_bounds(0.5);
+  ASSERT_FALSE(tight.isEmpty());
+  for (const auto& f : truth.faces) {
+    if (f.id == 0) continue;
+    for (const auto& v : f.outline) EXPECT_TRUE(tight.contains(v)) << f.object;
+  }
+  EXPECT_NEAR(tight.max().z(), 0.18 * 6, 1e-9);  // the landing's top, not the ground's extent
+  EXPECT_LT(tight.diagonal().x(), 10.0);
+  EXPECT_NEAR((loose.min() - tight.min()).minCoeff(), -0.5, 1e-12);
+  EXPECT_NEAR((loose.max() - tight.max()).maxCoeff(), 0.5, 1e-12);
+  GroundTruth ground_only;
+  ground_only.faces.push_back(truth.faces.front());
+  EXPECT_TRUE(ground_only.terrain_bounds(0.5).isEmpty());
+}
+
 TEST(Scenes, CinderBlocksHaveFortyByTwentyTopsSomeTiltedFifteenDegrees) {
   const GroundTruth truth = scene_ground_truth(SceneKind::kCinder);
   int tops = 0;
