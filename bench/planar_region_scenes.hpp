@@ -20,39 +20,17 @@ namespace planemap_bench {
 // The bounding box filter around everything but the ground (face 0), 0.5 m margin: as the demo and
 // tests/evaluation/scene_accuracy_test.cpp do.
 inline planemap::BoxFilterConfig terrain_box(const planemap::GroundTruth& truth) {
+  const Eigen::AlignedBox3d terrain = truth.terrain_bounds(0.5);
   planemap::BoxFilterConfig box;
-  box.min_corner = Eigen::Vector3d::Constant(1e9);
-  box.max_corner = Eigen::Vector3d::Constant(-1e9);
-  for (const auto& face : truth.faces) {
-    if (face.id == 0) continue;
-    for (const auto& v : face.outline) {
-      box.min_corner = box.min_corner.cwiseMin(v - Eigen::Vector3d::Constant(0.5));
-      box.max_corner = box.max_corner.cwiseMax(v + Eigen::Vector3d::Constant(0.5));
-    }
-  }
+  box.min_corner = terrain.min();
+  box.max_corner = terrain.max();
   return box;
 }
 
-// What PlanarRegionPipeline::update keeps of a cloud before the map (its step 1): finite points,
-// then the bounding box, the self filter and, for organized clouds, the flying-point filter, in
-// input order. Built from the public filter functions exactly as src/pipeline does.
+// What PlanarRegionPipeline::update keeps of a cloud before the map (its step 1).
 inline std::vector<std::size_t> pipeline_filter_indices(const planemap::PointCloud& cloud,
                                                         const planemap::PlanarRegionConfig& config) {
-  std::vector<char> keep(cloud.size(), 0);
-  for (const std::size_t i : planemap::finite_indices(cloud)) keep[i] = 1;
-  const auto intersect = [&](const std::vector<std::size_t>& kept) {
-    std::vector<char> mask(cloud.size(), 0);
-    for (const std::size_t i : kept) mask[i] = 1;
-    for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = static_cast<char>(keep[i] & mask[i]);
-  };
-  if (config.use_box_filter) intersect(planemap::crop_box_indices(cloud, config.box));
-  if (!config.self_filter.bodies.empty()) intersect(planemap::self_filter_indices(cloud, config.self_filter));
-  if (config.use_flying_point_filter && cloud.is_organized())
-    intersect(planemap::flying_point_filter_indices(cloud, config.flying_points));
-  std::vector<std::size_t> indices;
-  for (std::size_t i = 0; i < keep.size(); ++i)
-    if (keep[i]) indices.push_back(i);
-  return indices;
+  return planemap::planar_region_filter_indices(cloud, config);
 }
 
 // The points a peer segments: the filtered points (world frame, identity T_map_cloud) that are map

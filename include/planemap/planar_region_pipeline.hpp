@@ -44,6 +44,10 @@ struct PlanarRegionResult {
   std::vector<std::int32_t> labels;          ///< Per input point (input order): region id or -1.
 };
 
+/// Step 1 of the pipeline on its own: indices (input order) of the points that pass the NaN, bounding
+/// box, self and (organized clouds only) flying-point filters of @p config; what update() maps.
+[[nodiscard]] std::vector<std::size_t> planar_region_filter_indices(const PointCloud& cloud, const PlanarRegionConfig& config);
+
 /// Keeps the map and the regions between scans: each update adds a scan and updates the regions
 /// incrementally, keeping their ids. Not thread-safe: one pipeline per thread.
 class PlanarRegionPipeline {

@@ -21,25 +21,6 @@ RegionGrowingConfig growing_config(const PlanarRegionConfig& config) {
   return growing;
 }
 
-// Step 1 (Fig. 2's filters): indices of the points that survive NaN, bounding box, self and
-// flying-point filters, in input order.
-std::vector<std::size_t> filter_points(const PointCloud& cloud, const PlanarRegionConfig& config) {
-  std::vector<char> keep(cloud.size(), 0);
-  for (const std::size_t i : finite_indices(cloud)) keep[i] = 1;
-  const auto intersect = [&](const std::vector<std::size_t>& kept) {
-    std::vector<char> mask(cloud.size(), 0);
-    for (const std::size_t i : kept) mask[i] = 1;
-    for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = static_cast<char>(keep[i] & mask[i]);
-  };
-  if (config.use_box_filter) intersect(crop_box_indices(cloud, config.box));
-  if (!config.self_filter.bodies.empty()) intersect(self_filter_indices(cloud, config.self_filter));
-  if (config.use_flying_point_filter && cloud.is_organized()) intersect(flying_point_filter_indices(cloud, config.flying_points));
-  std::vector<std::size_t> indices;
-  for (std::size_t i = 0; i < keep.size(); ++i)
-    if (keep[i]) indices.push_back(i);
-  return indices;
-}
-
 // Step 3: what region growing needs from each occupied node with points.
 std::vector<SurfaceNode> surface_nodes(const OccupancyMap& map) {
   std::vector<SurfaceNode> nodes;
@@ -85,6 +66,25 @@ void add_polygons(PlanarRegion& region, const std::vector<Eigen::Vector3d>& poin
 
 }  // namespace
 
+// Step 1 (Fig. 2's filters): indices of the points that survive NaN, bounding box, self and
+// flying-point filters, in input order.
+std::vector<std::size_t> planar_region_filter_indices(const PointCloud& cloud, const PlanarRegionConfig& config) {
+  std::vector<char> keep(cloud.size(), 0);
+  for (const std::size_t i : finite_indices(cloud)) keep[i] = 1;
+  const auto intersect = [&](const std::vector<std::size_t>& kept) {
+    std::vector<char> mask(cloud.size(), 0);
+    for (const std::size_t i : kept) mask[i] = 1;
+    for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = static_cast<char>(keep[i] & mask[i]);
+  };
+  if (config.use_box_filter) intersect(crop_box_indices(cloud, config.box));
+  if (!config.self_filter.bodies.empty()) intersect(self_filter_indices(cloud, config.self_filter));
+  if (config.use_flying_point_filter && cloud.is_organized()) intersect(flying_point_filter_indices(cloud, config.flying_points));
+  std::vector<std::size_t> indices;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) indices.push_back(i);
+  return indices;
+}
+
 void PlanarRegionConfig::validate() const {
   if (use_box_filter) box.validate();
   self_filter.validate();
@@ -110,7 +110,7 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
 
   // 1. Filters.
   auto stage = Clock::now();
-  const std::vector<std::size_t> kept = filter_points(cloud, config_);
+  const std::vector<std::size_t> kept = planar_region_filter_indices(cloud, config_);
   timings["filter"] = ms_since(stage);
 
   // 2. Occupancy map: hits, misses and near misses along each ray from the sensor.

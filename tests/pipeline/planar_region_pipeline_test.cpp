@@ -114,6 +114,19 @@ TEST(PlanarRegionPipeline, AnOriginOffsetMovesTheRegionsAndNotTheSensor) {
   EXPECT_EQ(far.labels, near.labels);
 }
 
+TEST(PlanarRegionPipeline, FilterIndicesDropNaNsAndPointsOutsideTheBox) {
+  PointCloud cloud;
+  cloud.points = {{0.1F, 0.1F, 0.0F}, {std::nanf(""), 0.0F, 0.0F}, {5.0F, 0.0F, 0.0F}, {0.2F, 0.3F, 0.1F}};
+  cloud.set_unorganized();
+  PlanarRegionConfig config;
+  EXPECT_EQ(planar_region_filter_indices(cloud, config), (std::vector<std::size_t>{0, 2, 3}));
+  config.use_box_filter = true;
+  config.box.min_corner = Eigen::Vector3d(-1, -1, -1);
+  config.box.max_corner = Eigen::Vector3d(1, 1, 1);
+  EXPECT_EQ(planar_region_filter_indices(cloud, config), (std::vector<std::size_t>{0, 3}));
+  EXPECT_TRUE(planar_region_filter_indices(PointCloud{}, config).empty());
+}
+
 TEST(PlanarRegionPipeline, EmptyAndAllNaNCloudsGiveNoRegions) {
   PlanarRegionPipeline pipeline;
   EXPECT_TRUE(pipeline.update(PointCloud{}).document.regions.empty());
