@@ -66,6 +66,9 @@ struct ConvexBody {
 struct SelfFilterConfig {
   std::vector<ConvexBody> bodies;
   Eigen::Isometry3d T_cloud_frame = Eigen::Isometry3d::Identity();  ///< Pose of the bodies' frame in the cloud frame.
+  /// True: the bodies' frame is the sensor's (T_cloud_frame is then taken relative to each cloud's
+  /// origin + sensor_pose), so one config serves every scan of a sensor that moves with the robot.
+  bool frame_is_sensor = false;
   double padding = 0.0;        ///< Every body is inflated by this [m]. >= 0.
   bool keep_organized = true;  ///< Organized input: rejected points become NaN.
   /// @throws InvalidArgument for negative or non-finite sizes or padding.

@@ -52,6 +52,12 @@ void visit(Visitor& v, FiltersSection& s) {
   v.field("use_flying_point_filter", s.c.use_flying_point_filter, "remove mixed returns at depth jumps (organized scans)");
   v.field("flying_max_angle_deg", s.c.flying_points.max_angle_deg, "segment-to-ray angle under which a pair is in line [deg]");
   v.field("flying_min_depth_jump", s.c.flying_points.min_depth_jump, "range difference that makes a jump [m]");
+  v.field("self_filter_bodies", s.c.self_filter.bodies,
+          "robot self-filter: points inside these are removed; a list of {shape: box | sphere | capsule | cylinder, "
+          "xyz: [m], rpy_deg: [roll, pitch, yaw], half_extents: [m] (box), radius: m, half_length: m (capsule, cylinder: "
+          "along the body's z)}");
+  v.field("self_filter_in_sensor_frame", s.c.self_filter.frame_is_sensor, "the bodies are in each scan's sensor frame (false: the cloud frame)");
+  v.field("self_filter_padding", s.c.self_filter.padding, "every body is inflated by this [m]");
 }
 
 template <typename Visitor>
@@ -128,6 +134,60 @@ void enum_parse(const std::string& text, ColorBy& value) {
 template <typename T>
 constexpr bool is_enum_v = std::is_enum_v<T>;
 
+// ---- self-filter bodies <-> YAML: {shape, xyz, rpy_deg, half_extents, radius, half_length} ----
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+
+const char* shape_text(ConvexBody::Shape shape) {
+  switch (shape) {
+    case ConvexBody::Shape::kBox: return "box";
+    case ConvexBody::Shape::kSphere: return "sphere";
+    case ConvexBody::Shape::kCapsule: return "capsule";
+    case ConvexBody::Shape::kCylinder: return "cylinder";
+  }
+  return "sphere";
+}
+
+ConvexBody::Shape shape_parse(const std::string& text) {
+  for (const auto shape : {ConvexBody::Shape::kBox, ConvexBody::Shape::kSphere, ConvexBody::Shape::kCapsule, ConvexBody::Shape::kCylinder})
+    if (text == shape_text(shape)) return shape;
+  throw InvalidArgument("unknown shape '" + text + "' (box | sphere | capsule | cylinder)");
+}
+
+Eigen::Vector3d vector3(const YAML::Node& node, const char* key) {
+  const YAML::Node value = node[key];
+  if (!value) return Eigen::Vector3d::Zero();
+  if (!value.IsSequence() || value.size() != 3) throw InvalidArgument(std::string(key) + ": expected a list of 3 numbers");
+  return {value[0].as<double>(), value[1].as<double>(), value[2].as<double>()};
+}
+
+ConvexBody body_from_yaml(const YAML::Node& node) {
+  if (!node.IsMap()) throw InvalidArgument("expected {shape: ..., xyz: [...], ...}");
+  for (const auto& entry : node) {
+    static const std::set<std::string> keys{"shape", "xyz", "rpy_deg", "half_extents", "radius", "half_length"};
+    if (!keys.count(entry.first.as<std::string>())) throw InvalidArgument("unknown key '" + entry.first.as<std::string>() + "'");
+  }
+  if (!node["shape"]) throw InvalidArgument("shape is missing");
+  ConvexBody body;
+  body.shape = shape_parse(node["shape"].as<std::string>());
+  const Eigen::Vector3d rpy = vector3(node, "rpy_deg") * kDegree;
+  body.T_frame_body = Eigen::Translation3d(vector3(node, "xyz")) * Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                      Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
+  body.half_extents = vector3(node, "half_extents");
+  body.radius = node["radius"] ? node["radius"].as<double>() : 0.0;
+  body.half_length = node["half_length"] ? node["half_length"].as<double>() : 0.0;
+  return body;
+}
+
+std::string number(double value);
+
+std::string body_to_yaml(const ConvexBody& body) {
+  const auto list = [](const Eigen::Vector3d& v) { return "[" + number(v.x()) + ", " + number(v.y()) + ", " + number(v.z()) + "]"; };
+  const Eigen::Vector3d ypr = body.T_frame_body.rotation().eulerAngles(2, 1, 0) / kDegree;
+  return std::string("{shape: ") + shape_text(body.shape) + ", xyz: " + list(body.T_frame_body.translation()) +
+         ", rpy_deg: " + list({ypr[2], ypr[1], ypr[0]}) + ", half_extents: " + list(body.half_extents) +
+         ", radius: " + number(body.radius) + ", half_length: " + number(body.half_length) + "}";
+}
+
 // YAML spells infinity .inf; a double prints with enough digits to read back the same value.
 std::string number(double value) {
   if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
@@ -149,7 +209,11 @@ class YamlWriter {
     std::ostringstream text;
     if constexpr (is_enum_v<T>) text << enum_text(value);
     else if constexpr (std::is_same_v<T, Eigen::Vector3d>) text << "[" << number(value.x()) << ", " << number(value.y()) << ", " << number(value.z()) << "]";
-    else if constexpr (std::is_floating_point_v<T>) text << number(value);
+    else if constexpr (std::is_same_v<T, std::vector<ConvexBody>>) {
+      text << "[";
+      for (std::size_t i = 0; i < value.size(); ++i) text << (i ? ", " : "") << body_to_yaml(value[i]);
+      text << "]";
+    } else if constexpr (std::is_floating_point_v<T>) text << number(value);
     else if constexpr (std::is_same_v<T, bool>) text << (value ? "true" : "false");
     else text << value;
     out_ << "  " << name << ": " << text.str() << "  # " << doc << "\n";
@@ -190,6 +254,16 @@ class YamlReader {
       else if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
         if (!node.IsSequence() || node.size() != 3) throw InvalidArgument("expected a list of 3 numbers");
         for (int i = 0; i < 3; ++i) value[i] = node[static_cast<std::size_t>(i)].as<double>();
+      } else if constexpr (std::is_same_v<T, std::vector<ConvexBody>>) {
+        if (!node.IsSequence()) throw InvalidArgument("expected a list of bodies");
+        value.clear();
+        for (std::size_t i = 0; i < node.size(); ++i) {
+          try {
+            value.push_back(body_from_yaml(node[i]));
+          } catch (const InvalidArgument& e) {
+            throw InvalidArgument("body " + std::to_string(i) + ": " + e.what());
+          }
+        }
       } else value = node.as<T>();
     } catch (const YAML::Exception&) {
       fail(where + ": expected " + type_name<T>() + ", got '" + (node.IsScalar() ? node.Scalar() : "a non-scalar") + "'");
@@ -214,6 +288,7 @@ class YamlReader {
     else if constexpr (std::is_integral_v<T>) return "an integer";
     else if constexpr (is_enum_v<T>) return "a name";
     else if constexpr (std::is_same_v<T, Eigen::Vector3d>) return "a list of 3 numbers";
+    else if constexpr (std::is_same_v<T, std::vector<ConvexBody>>) return "a list of bodies";
     else return "a string";
   }
   [[noreturn]] void fail(const std::string& what) const { throw InputError(source_, what); }

@@ -293,9 +293,11 @@ void SelfFilterConfig::validate() const {
 
 std::vector<std::size_t> self_filter_indices(const PointCloud& cloud, const SelfFilterConfig& config) {
   config.validate();
+  const Eigen::Isometry3d T_cloud_frame =
+      config.frame_is_sensor ? Eigen::Translation3d(cloud.origin) * cloud.sensor_pose * config.T_cloud_frame : config.T_cloud_frame;
   std::vector<Eigen::Isometry3d> T_body_cloud;
   for (const ConvexBody& body : config.bodies) {
-    T_body_cloud.push_back(body.T_frame_body.inverse() * frame_from_cloud(config.T_cloud_frame));
+    T_body_cloud.push_back(body.T_frame_body.inverse() * frame_from_cloud(T_cloud_frame));
   }
   std::vector<std::uint8_t> keep(cloud.size(), 1);
   for (std::size_t i = 0; i < cloud.size(); ++i) {

@@ -59,6 +59,44 @@ TEST(Config, ErrorsNameTheFileAndTheKey) {
   EXPECT_NE(error_of("- 1\n- 2\n").find("expected a mapping"), std::string::npos);
 }
 
+TEST(Config, SelfFilterBodiesReadWriteAndRoundTrip) {
+  const PlanemapConfig config = config_from_yaml(
+      "filters:\n  self_filter_in_sensor_frame: true\n  self_filter_padding: 0.03\n"
+      "  self_filter_bodies: [{shape: box, xyz: [0.1, 0, -0.4], rpy_deg: [0, 0, 90], half_extents: [0.2, 0.15, 0.3]},\n"
+      "                       {shape: capsule, xyz: [0, 0.3, -0.6], radius: 0.08, half_length: 0.2}]\n",
+      "robot.yaml");
+  const SelfFilterConfig& self = config.regions.self_filter;
+  EXPECT_TRUE(self.frame_is_sensor);
+  EXPECT_DOUBLE_EQ(self.padding, 0.03);
+  ASSERT_EQ(self.bodies.size(), 2U);
+  EXPECT_EQ(self.bodies[0].shape, ConvexBody::Shape::kBox);
+  EXPECT_TRUE(self.bodies[0].T_frame_body.translation().isApprox(Eigen::Vector3d(0.1, 0, -0.4)));
+  EXPECT_TRUE((self.bodies[0].T_frame_body.rotation() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
+  EXPECT_TRUE(self.bodies[0].half_extents.isApprox(Eigen::Vector3d(0.2, 0.15, 0.3)));
+  EXPECT_EQ(self.bodies[1].shape, ConvexBody::Shape::kCapsule);
+  EXPECT_DOUBLE_EQ(self.bodies[1].radius, 0.08);
+  EXPECT_DOUBLE_EQ(self.bodies[1].half_length, 0.2);
+  // What to_yaml writes reads back to the same bodies.
+  const PlanemapConfig back = config_from_yaml(to_yaml(config), "back.yaml");
+  ASSERT_EQ(back.regions.self_filter.bodies.size(), 2U);
+  for (std::size_t b = 0; b < 2; ++b) {
+    EXPECT_TRUE(back.regions.self_filter.bodies[b].T_frame_body.isApprox(self.bodies[b].T_frame_body, 1e-9)) << b;
+    EXPECT_EQ(back.regions.self_filter.bodies[b].shape, self.bodies[b].shape);
+  }
+  EXPECT_EQ(to_yaml(back), to_yaml(config));
+}
+
+TEST(Config, BadSelfFilterBodiesNameTheBodyAndTheKey) {
+  EXPECT_NE(error_of("filters:\n  self_filter_bodies: [{shape: cone}]\n").find("my.yaml: filters.self_filter_bodies: body 0: unknown shape 'cone'"),
+            std::string::npos);
+  EXPECT_NE(error_of("filters:\n  self_filter_bodies: [{shape: box}, {radius: 1}]\n").find("body 1: shape is missing"),
+            std::string::npos);
+  EXPECT_NE(error_of("filters:\n  self_filter_bodies: [{shape: box, xyz: [1, 2]}]\n").find("xyz: expected a list of 3 numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of("filters:\n  self_filter_bodies: [{shape: box, colour: red}]\n").find("unknown key 'colour'"), std::string::npos);
+  EXPECT_NE(error_of("filters:\n  self_filter_bodies: {shape: box}\n").find("expected a list of bodies"), std::string::npos);
+}
+
 TEST(Config, EmptyDocumentKeepsDefaults) {
   EXPECT_EQ(to_yaml(config_from_yaml("", "empty.yaml")), to_yaml(PlanemapConfig{}));
 }

@@ -169,6 +169,25 @@ TEST(SelfFilter, RemovesPointsInsideBodiesLikeTheGeometry) {
   EXPECT_EQ(filtered.count_finite(), expected.size());
 }
 
+TEST(SelfFilter, BodiesInTheSensorFrameFollowEachCloudsSensor) {
+  // A sphere 0.3 m in front of the sensor: the cloud's sensor (behind its origin) places it.
+  PointCloud cloud = grid_cloud();
+  cloud.origin = Eigen::Vector3d(10.0, 0.0, 0.0);
+  cloud.sensor_pose = pose({-0.3, 0.5, 0.0}, 0.0);
+  SelfFilterConfig config;
+  config.frame_is_sensor = true;
+  config.bodies.push_back(ConvexBody::sphere(pose({0.3, 0.0, 0.0}, 0.0), 0.2));
+  const Eigen::Vector3d centre = cloud.origin + Eigen::Vector3d(0.0, 0.5, 0.0);
+  std::vector<std::size_t> expected;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (cloud.points[i].allFinite() && (cloud.world_point(i) - centre).norm() > 0.2) expected.push_back(i);
+  }
+  ASSERT_LT(expected.size() + 10, cloud.count_finite());
+  EXPECT_EQ(self_filter_indices(cloud, config), expected);
+  config.frame_is_sensor = false;  // the same body about the cloud frame's zero: nothing there
+  EXPECT_EQ(self_filter_indices(cloud, config).size(), cloud.count_finite());
+}
+
 TEST(SelfFilter, BadBodyThrows) {
   SelfFilterConfig config;
   config.bodies.push_back(ConvexBody::sphere(Eigen::Isometry3d::Identity(), -0.1));
