@@ -33,9 +33,12 @@ struct RegionGrowingConfig {
                                           ///< 2 cm lets a top take in the low edge of a neighbour tilted 15 deg.
   double max_normal_angle_deg = 20.0;     ///< Additive rule: angle between node and region normals [deg].
   double seed_max_surface_variance = 0.01;///< Seeds: nodes flatter than this (lambda_min / trace).
-  std::uint32_t min_neighbourhood_points = 8;  ///< Points needed in a node's neighbourhood (within search_radius)
-                                          ///< for its plane to count; sparser nodes, or points along a
-                                          ///< line, join on distance alone and neither seed nor propagate.
+  std::uint32_t min_neighbourhood_points = 8;  ///< Points a node's local plane needs (spread in two directions).
+                                          ///< A node short of them within neighbourhood_radius tries
+                                          ///< search_radius, then twice that (cells of 2 x resolution), and
+                                          ///< then grows over that wider stencil too (sparse far surfaces);
+                                          ///< a node short even there joins on distance alone and neither
+                                          ///< seeds nor propagates.
   double min_reliable_node_fraction = 0.5;///< Regions mostly made of such sparse nodes are clutter.
   int min_region_nodes = 50;              ///< Smaller regions are dropped (paper: 50-100 at 2 cm).
   double max_thickness_std = 0.012;       ///< StdDevThreshold: std of the points along the normal [m].
