@@ -370,18 +370,17 @@ std::optional<double> OccupancyMap::probability(const Eigen::Vector3i& key) cons
   return log_odds_to_probability(*value);
 }
 
-std::optional<MapNode> OccupancyMap::node(const Eigen::Vector3i& key) const {
-  const MapStorage& s = *storage_;
-  const Block* block = find_block(s.table, key);
-  const int cell = map_internal::cell_of(key);
-  if (block == nullptr || !map_internal::test_bit(block->known, cell)) return std::nullopt;
+namespace {
+
+// What a known cell holds, from its block: the occupancy and, with points, the surface statistics.
+MapNode make_node(const MapStorage& s, const Block& block, int cell, const Eigen::Vector3i& key) {
   MapNode node;
   node.key = key;
-  node.center = cell_center(key);
-  node.log_odds = block->log_odds[static_cast<std::size_t>(cell)];
+  node.center = (key.cast<double>().array() + 0.5) * s.config.resolution;  // as cell_center()
+  node.log_odds = block.log_odds[static_cast<std::size_t>(cell)];
   node.probability = log_odds_to_probability(node.log_odds);
-  node.occupied = map_internal::test_bit(block->occupied, cell);
-  const Surface* surface = find_surface(s.surfaces, *block, cell);
+  node.occupied = map_internal::test_bit(block.occupied, cell);
+  const Surface* surface = find_surface(s.surfaces, block, cell);
   if (surface == nullptr || surface->all.count == 0) return node;
   node.point_count = surface->all.count;
   node.mean = node.center + surface->all.mean();
@@ -390,6 +389,16 @@ std::optional<MapNode> OccupancyMap::node(const Eigen::Vector3i& key) const {
   node.surface_variance = map_internal::surface_variance(*surface);
   node.plane_inliers = surface->plane_inliers;
   return node;
+}
+
+}  // namespace
+
+std::optional<MapNode> OccupancyMap::node(const Eigen::Vector3i& key) const {
+  const MapStorage& s = *storage_;
+  const Block* block = find_block(s.table, key);
+  const int cell = map_internal::cell_of(key);
+  if (block == nullptr || !map_internal::test_bit(block->known, cell)) return std::nullopt;
+  return make_node(s, *block, cell, key);
 }
 
 void OccupancyMap::for_each_cell(const std::function<void(const Eigen::Vector3i&, float)>& f) const {
@@ -409,7 +418,10 @@ void OccupancyMap::for_each_occupied(const std::function<void(const Eigen::Vecto
 }
 
 void OccupancyMap::for_each_occupied_node(const std::function<void(const MapNode&)>& f) const {
-  for_each_occupied([&](const Eigen::Vector3i& key, float) { f(*node(key)); });
+  const MapStorage& s = *storage_;
+  for (const auto& block : s.table.blocks) {  // block by block: no second lookup per node
+    map_internal::for_each_bit(block->occupied, [&](int cell) { f(make_node(s, *block, cell, map_internal::key_of(block->coord, cell))); });
+  }
 }
 
 std::vector<Eigen::Vector3i> OccupancyMap::occupied_cells() const {
