@@ -95,9 +95,12 @@ PlanarRegionResult timed_update(PlanarRegionPipeline& pipeline, const planemap::
   return result;
 }
 
-// ---- ours: one scan into a fresh pipeline (construction and destruction untimed) ----------------
-void bm_ours(benchmark::State& state, const SceneScans* s, PlanarRegionConfig config) {
-  const planemap::PointCloud& cloud = first_scan(*s);
+// ---- ours: one scan into a pipeline that already holds @p preloaded scans (built untimed) ---------
+// preloaded = 0: the first scan into a fresh pipeline; preloaded = 3: the incremental 4th scan.
+// Construction, the preloaded scans and destruction are untimed.
+void bm_ours_after(benchmark::State& state, const SceneScans* s, PlanarRegionConfig config, std::size_t preloaded) {
+  const auto& scans = s->simulation.scans;
+  const planemap::PointCloud& cloud = scans[preloaded].cloud;
   {  // warm-up, untimed: the process keeps this memory for the timed pipelines (see main)
     PlanarRegionPipeline warm_up(config);
     (void)warm_up.update(cloud);
@@ -107,6 +110,7 @@ void bm_ours(benchmark::State& state, const SceneScans* s, PlanarRegionConfig co
   for (auto _ : state) {
     state.PauseTiming();
     auto pipeline = std::make_unique<PlanarRegionPipeline>(config);
+    for (std::size_t k = 0; k < preloaded; ++k) (void)pipeline->update(scans[k].cloud);
     state.ResumeTiming();
     double cpu_ms = 0.0;
     PlanarRegionResult result = timed_update(*pipeline, cloud, cpu_ms);
@@ -120,29 +124,6 @@ void bm_ours(benchmark::State& state, const SceneScans* s, PlanarRegionConfig co
   stages.report(state);
   state.counters["regions"] = static_cast<double>(regions);
   state.counters["returns"] = static_cast<double>(cloud.count_finite());
-}
-
-// ---- ours, incremental: a pipeline holding scans 1..3 (built untimed) takes scan 4 (timed) -------
-void bm_ours_incremental(benchmark::State& state, const SceneScans* s, PlanarRegionConfig config) {
-  const auto& scans = s->simulation.scans;
-  StageTimes stages;
-  std::size_t regions = 0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    auto pipeline = std::make_unique<PlanarRegionPipeline>(config);
-    for (std::size_t k = 0; k + 1 < scans.size(); ++k) (void)pipeline->update(scans[k].cloud);
-    state.ResumeTiming();
-    double cpu_ms = 0.0;
-    PlanarRegionResult result = timed_update(*pipeline, scans.back().cloud, cpu_ms);
-    benchmark::DoNotOptimize(result);
-    state.PauseTiming();
-    stages.add_ours(result.document.timings_ms, cpu_ms);
-    regions = result.document.regions.size();
-    pipeline.reset();
-    state.ResumeTiming();
-  }
-  stages.report(state);
-  state.counters["regions"] = static_cast<double>(regions);
 }
 
 // ---- ours, from scratch: a fresh pipeline fed all 4 scans (timed) --------------------------------
@@ -264,14 +245,15 @@ int main(int argc, char** argv) {
   const auto ms = benchmark::kMillisecond;
   for (const SceneScans& s : scenes()) {
     const SceneScans* p = &s;
-    benchmark::RegisterBenchmark(("ours/" + s.name).c_str(), bm_ours, p, s.config)->Unit(ms);
-    benchmark::RegisterBenchmark(("ours_hits_only/" + s.name).c_str(), bm_ours, p, hits_only(s.config))->Unit(ms);
+    benchmark::RegisterBenchmark(("ours/" + s.name).c_str(), bm_ours_after, p, s.config, 0)->Unit(ms);
+    benchmark::RegisterBenchmark(("ours_hits_only/" + s.name).c_str(), bm_ours_after, p, hits_only(s.config), 0)->Unit(ms);
 #ifdef PLANEMAP_HAVE_PCL
     benchmark::RegisterBenchmark(("pcl_tutorial/" + s.name).c_str(), bm_pcl, p, planemap_bench::pcl_tutorial_settings())->Unit(ms);
     benchmark::RegisterBenchmark(("pcl_tuned/" + s.name).c_str(), bm_pcl, p, planemap_bench::pcl_tuned_settings())->Unit(ms);
     benchmark::RegisterBenchmark(("pcl_tuned_voxel2cm/" + s.name).c_str(), bm_pcl, p, voxel)->Unit(ms);
 #endif
-    benchmark::RegisterBenchmark(("ours_incremental_4th_scan/" + s.name).c_str(), bm_ours_incremental, p, s.config)->Unit(ms);
+    benchmark::RegisterBenchmark(("ours_incremental_4th_scan/" + s.name).c_str(), bm_ours_after, p, s.config,
+                                 kIncrementalScans - 1)->Unit(ms);
     benchmark::RegisterBenchmark(("ours_from_scratch_4_scans/" + s.name).c_str(), bm_ours_from_scratch, p, s.config)->Unit(ms);
   }
   RatioReporter reporter;
