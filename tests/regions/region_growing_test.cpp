@@ -88,6 +88,23 @@ TEST(RegionGrowing, OnePlaneIsOneRegionWithAnAccurateNormal) {
   EXPECT_GE(regions[0].nodes.size(), nodes.size() * 97 / 100);
 }
 
+TEST(RegionGrowing, AStencilWiderThanABrickGivesTheSameRegion) {
+  // 9.5 cells of search radius reach past the neighbouring 8^3-cell brick of the node index.
+  std::mt19937 rng(1);
+  std::vector<Eigen::Vector3d> points;
+  add_horizontal(points, 0.01, 0.81, 0.01, 0.61, 0.3, 0.003, rng);
+  const auto nodes = nodes_from_points(points, kSensor);
+  RegionGrowingConfig wide = test_config();
+  wide.search_radius = 9.5 * kResolution;
+  RegionGrower narrow_grower(test_config()), wide_grower(wide);
+  const auto& narrow_regions = narrow_grower.update(nodes);
+  const auto& wide_regions = wide_grower.update(nodes);
+  ASSERT_EQ(narrow_regions.size(), 1U);
+  ASSERT_EQ(wide_regions.size(), 1U);
+  EXPECT_EQ(wide_regions[0].nodes, narrow_regions[0].nodes);
+  EXPECT_LT(angle_deg(wide_regions[0].normal, narrow_regions[0].normal), 1e-6);
+}
+
 TEST(RegionGrowing, StairStepsAreSeparateRegions) {
   std::mt19937 rng(2);
   std::vector<Eigen::Vector3d> points;
