@@ -35,8 +35,9 @@ struct RegionGrowingConfig {
   double seed_max_surface_variance = 0.01;///< Seeds: nodes flatter than this (lambda_min / trace).
   std::uint32_t min_neighbourhood_points = 8;  ///< Points a node's local plane needs (spread in two directions).
                                           ///< A node short of them within neighbourhood_radius tries
-                                          ///< search_radius, then twice that (cells of 2 x resolution), and
-                                          ///< then grows over that wider stencil too (sparse far surfaces);
+                                          ///< search_radius, then the nodes within two cells of twice the
+                                          ///< resolution (8-12 cm at 2 cm), and grows over those cells
+                                          ///< too (sparse far surfaces);
                                           ///< a node short even there joins on distance alone and neither
                                           ///< seeds nor propagates.
   double min_reliable_node_fraction = 0.5;///< Regions mostly made of such sparse nodes are clutter.

@@ -109,7 +109,7 @@ std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution)
 }
 
 // Nodes grouped by the cell of twice the node size that holds them. The wide neighbourhood of a
-// sparse node (10 cm: ~500 node cells, most of them empty) is visited as ~80 of these instead.
+// sparse node (8-12 cm: hundreds of node cells, most of them empty) is visited as 33 of these.
 class CoarseCells {
  public:
   explicit CoarseCells(const std::vector<SurfaceNode>& nodes) : order_(nodes.size()) {
@@ -222,7 +222,7 @@ struct LocalSurface {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double surface_variance = 1.0;
   bool reliable = false;  // enough points, spread in two directions: a plane is defined
-  bool sparse = false;    // needed the widest neighbourhood: grows over the widest stencil too
+  bool sparse = false;    // the close neighbourhood was too thin: grows over the sparse coarse stencil
 };
 
 // PCA of the point-weighted means of a node and its neighbours, accumulated relative to the node.
@@ -258,7 +258,7 @@ class LocalPca {
 };
 
 // The neighbour stencils of region growing: node cells within the close and the search radius, and
-// coarse cells within twice the search radius for sparse nodes.
+// for sparse nodes the coarse cells within two coarse cells (4 node cells) of the node's own.
 struct Stencils {
   std::vector<Eigen::Vector3i> close, search, sparse_coarse;
   explicit Stencils(const RegionGrowingConfig& config)
@@ -269,7 +269,7 @@ struct Stencils {
 
 // Each node's local surface from its close neighbourhood; where that holds too few points or only a
 // line of them (far surfaces seen between a spinning LIDAR's scan lines), from the search radius,
-// then from twice that, so that sparse surfaces can still seed and propagate.
+// then from the sparse coarse stencil, so that sparse surfaces can still seed and propagate.
 std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, const KeyIndex& index, const CoarseCells& coarse,
                                          const Stencils& stencils, const RegionGrowingConfig& config) {
   std::vector<LocalSurface> surfaces(nodes.size());
