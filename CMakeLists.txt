@@ -29,6 +29,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(PNG REQUIRED)
 find_package(octomap REQUIRED)
 find_package(CGAL REQUIRED)
+find_package(nanoflann REQUIRED)
 
 add_subdirectory(src)
 
