@@ -106,7 +106,7 @@ void bm_ours_after(benchmark::State& state, const SceneScans* s, PlanarRegionCon
     (void)warm_up.update(cloud);
   }
   StageTimes stages;
-  std::size_t regions = 0;
+  std::size_t regions = 0, nodes = 0;
   for (auto _ : state) {
     state.PauseTiming();
     auto pipeline = std::make_unique<PlanarRegionPipeline>(config);
@@ -118,11 +118,13 @@ void bm_ours_after(benchmark::State& state, const SceneScans* s, PlanarRegionCon
     state.PauseTiming();
     stages.add_ours(result.document.timings_ms, cpu_ms);
     regions = result.document.regions.size();
+    nodes = pipeline->map().num_surfaces();
     pipeline.reset();
     state.ResumeTiming();
   }
   stages.report(state);
   state.counters["regions"] = static_cast<double>(regions);
+  state.counters["nodes"] = static_cast<double>(nodes);
   state.counters["returns"] = static_cast<double>(cloud.count_finite());
 }
 

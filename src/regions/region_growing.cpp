@@ -34,9 +34,15 @@ class KeyIndex {
   }
   explicit KeyIndex(const std::vector<Eigen::Vector3i>& keys) { build(keys); }
 
+  /// Node index at @p key, -1 for none. Remembers the last brick it found, since the neighbours of
+  /// one node mostly share its brick: not thread-safe (one index per update, one thread).
   [[nodiscard]] std::int32_t find(const Eigen::Vector3i& key) const {
-    const std::int32_t brick = find_brick(pack(brick_of(key)));
-    return brick < 0 ? -1 : cells_[static_cast<std::size_t>(brick) * kBrickCells + cell_in_brick(key)];
+    const std::uint64_t packed = pack(brick_of(key));
+    if (packed != cached_packed_) {
+      cached_packed_ = packed;
+      cached_brick_ = find_brick(packed);
+    }
+    return cached_brick_ < 0 ? -1 : cells_[static_cast<std::size_t>(cached_brick_) * kBrickCells + cell_in_brick(key)];
   }
 
  private:
@@ -93,6 +99,8 @@ class KeyIndex {
   std::vector<Slot> slots_;
   std::vector<std::int32_t> cells_;  // per brick, kBrickCells node indices (-1: none)
   std::size_t mask_ = 0;
+  mutable std::uint64_t cached_packed_ = ~std::uint64_t{0};  // no brick packs to this (63-bit keys)
+  mutable std::int32_t cached_brick_ = -1;
 };
 
 // All cell offsets whose centres lie within the search radius: the radius search visits only these,
@@ -108,11 +116,47 @@ std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution)
   return offsets;
 }
 
+// Point-weighted first and second moments of node means about a fixed reference point: enough for
+// the PCA of any union of nodes, and summable. Doubles keep the cancellation in sum_outer / count -
+// mean mean^T below 1e-13 m^2 for maps within kilometres of the reference, far under the 1e-6 m^2
+// variances that matter here.
+struct Moments {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;  // sum_outer, upper triangle
+  double count = 0.0;
+
+  void add(const Eigen::Vector3d& relative_mean, double points) {
+    const Eigen::Vector3d w = points * relative_mean;
+    sum += w;
+    xx += w.x() * relative_mean.x();
+    xy += w.x() * relative_mean.y();
+    xz += w.x() * relative_mean.z();
+    yy += w.y() * relative_mean.y();
+    yz += w.y() * relative_mean.z();
+    zz += w.z() * relative_mean.z();
+    count += points;
+  }
+  void add(const Moments& other) {
+    sum += other.sum;
+    xx += other.xx, xy += other.xy, xz += other.xz, yy += other.yy, yz += other.yz, zz += other.zz;
+    count += other.count;
+  }
+  /// Covariance of the weighted means (count > 0).
+  [[nodiscard]] Eigen::Matrix3d covariance() const {
+    const Eigen::Vector3d mean = sum / count;
+    Eigen::Matrix3d c;
+    c << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return c / count - mean * mean.transpose();
+  }
+};
+
 // Nodes grouped by the cell of twice the node size that holds them. The wide neighbourhood of a
-// sparse node (8-12 cm: hundreds of node cells, most of them empty) is visited as 33 of these.
+// sparse node (8-12 cm: hundreds of node cells, most of them empty) is visited as 33 of these, and
+// each cell keeps the moments of its nodes so that a wide local plane costs 33 additions.
 class CoarseCells {
  public:
   explicit CoarseCells(const std::vector<SurfaceNode>& nodes) : order_(nodes.size()) {
+    if (!nodes.empty()) reference_ = nodes.front().mean;
     std::iota(order_.begin(), order_.end(), 0);
     std::vector<std::uint64_t> cell_of(nodes.size());
     for (std::size_t i = 0; i < nodes.size(); ++i) cell_of[i] = pack(coarse(nodes[i].key));
@@ -120,15 +164,25 @@ class CoarseCells {
     std::sort(order_.begin(), order_.end(), [&](std::int32_t a, std::int32_t b) { return packed(a) < packed(b); });
     std::vector<Eigen::Vector3i> keys;
     for (std::size_t k = 0; k < order_.size(); ++k) {
-      if (k > 0 && packed(order_[k]) == packed(order_[k - 1])) continue;
-      keys.push_back(coarse(nodes[static_cast<std::size_t>(order_[k])].key));
-      begin_.push_back(static_cast<std::int32_t>(k));
+      const SurfaceNode& node = nodes[static_cast<std::size_t>(order_[k])];
+      if (k == 0 || packed(order_[k]) != packed(order_[k - 1])) {
+        keys.push_back(coarse(node.key));
+        begin_.push_back(static_cast<std::int32_t>(k));
+        moments_.emplace_back();
+      }
+      moments_.back().add(node.mean - reference_, node.num_points);
     }
     begin_.push_back(static_cast<std::int32_t>(order_.size()));
     index_ = std::make_unique<KeyIndex>(keys);
   }
 
   static Eigen::Vector3i coarse(const Eigen::Vector3i& key) { return {key.x() >> 1, key.y() >> 1, key.z() >> 1}; }
+
+  /// Index of the coarse cell holding the node at @p key (which must exist).
+  [[nodiscard]] std::int32_t cell(const Eigen::Vector3i& key) const { return index_->find(coarse(key)); }
+  [[nodiscard]] std::size_t num_cells() const noexcept { return moments_.size(); }
+  /// The point the moments are taken about.
+  [[nodiscard]] const Eigen::Vector3d& reference() const noexcept { return reference_; }
 
   /// Calls @p visit with every node in the coarse cells at @p offsets (and the cell itself) around
   /// the coarse cell of @p key.
@@ -137,6 +191,30 @@ class CoarseCells {
     const Eigen::Vector3i centre = coarse(key);
     visit_cell(centre, visit);
     for (const auto& offset : offsets) visit_cell(centre + offset, visit);
+  }
+
+  /// Calls @p visit with every node in the coarse cells that overlap the node cells within @p reach
+  /// cells of @p key along each axis (a superset of those cells: the caller filters by distance).
+  template <class Visit>
+  void for_each_node_near(const Eigen::Vector3i& key, int reach, Visit&& visit) const {
+    const Eigen::Vector3i low = coarse(key - Eigen::Vector3i::Constant(reach));
+    const Eigen::Vector3i high = coarse(key + Eigen::Vector3i::Constant(reach));
+    for (int z = low.z(); z <= high.z(); ++z)
+      for (int y = low.y(); y <= high.y(); ++y)
+        for (int x = low.x(); x <= high.x(); ++x) visit_cell(Eigen::Vector3i(x, y, z), visit);
+  }
+
+  /// Moments of all nodes in the coarse cells at @p offsets (and the cell itself) around @p key's.
+  [[nodiscard]] Moments moments_around(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets) const {
+    const Eigen::Vector3i centre = coarse(key);
+    Moments total;
+    const auto add = [&](const Eigen::Vector3i& c) {
+      const std::int32_t found = index_->find(c);
+      if (found >= 0) total.add(moments_[static_cast<std::size_t>(found)]);
+    };
+    add(centre);
+    for (const auto& offset : offsets) add(centre + offset);
+    return total;
   }
 
  private:
@@ -150,8 +228,10 @@ class CoarseCells {
     const auto field = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
     return field(key.x()) | (field(key.y()) << 21) | (field(key.z()) << 42);
   }
+  Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
   std::vector<std::int32_t> order_;  // node indices sorted by coarse cell
   std::vector<std::int32_t> begin_;  // per coarse cell, its first position in order_
+  std::vector<Moments> moments_;     // per coarse cell, of its nodes' means about reference_
   std::unique_ptr<KeyIndex> index_;
 };
 
@@ -225,37 +305,22 @@ struct LocalSurface {
   bool sparse = false;    // the close neighbourhood was too thin: grows over the sparse coarse stencil
 };
 
-// PCA of the point-weighted means of a node and its neighbours, accumulated relative to the node.
-class LocalPca {
- public:
-  explicit LocalPca(const SurfaceNode& centre) : centre_(centre) {}
-  void add(const SurfaceNode& node) {
-    const Eigen::Vector3d m = node.mean - centre_.mean;
-    sum_ += node.num_points * m;
-    sum_outer_ += node.num_points * m * m.transpose();
-    count_ += node.num_points;
-  }
-  [[nodiscard]] LocalSurface surface(const RegionGrowingConfig& config, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver) const {
-    if (count_ < config.min_neighbourhood_points) return {};  // too few points for a plane: no solve
-    const double min_spread = 0.4 * config.resolution;
-    const Eigen::Vector3d mean = sum_ / count_;
-    solver.computeDirect(sum_outer_ / count_ - mean * mean.transpose());
-    const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);
-    LocalSurface surface;
-    surface.normal = solver.eigenvectors().col(0).normalized();
-    if (surface.normal.dot(centre_.normal) < 0.0) surface.normal = -surface.normal;  // toward the sensor
-    const double trace = eigenvalues.sum();
-    surface.surface_variance = trace > 0.0 ? eigenvalues[0] / trace : 1.0;
-    surface.reliable = count_ >= config.min_neighbourhood_points && eigenvalues[1] >= min_spread * min_spread;
-    return surface;
-  }
-
- private:
-  const SurfaceNode& centre_;
-  Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d sum_outer_ = Eigen::Matrix3d::Zero();
-  double count_ = 0.0;
-};
+// The local surface of point-weighted node means with moments @p m: the normal of least spread,
+// turned toward @p sensor_side (the centre node's own normal, which faces the sensor).
+LocalSurface local_surface(const Moments& m, const Eigen::Vector3d& sensor_side, const RegionGrowingConfig& config,
+                           Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver) {
+  if (m.count < config.min_neighbourhood_points) return {};  // too few points for a plane: no solve
+  const double min_spread = 0.4 * config.resolution;
+  solver.computeDirect(m.covariance());
+  const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);
+  LocalSurface surface;
+  surface.normal = solver.eigenvectors().col(0).normalized();
+  if (surface.normal.dot(sensor_side) < 0.0) surface.normal = -surface.normal;
+  const double trace = eigenvalues.sum();
+  surface.surface_variance = trace > 0.0 ? eigenvalues[0] / trace : 1.0;
+  surface.reliable = eigenvalues[1] >= min_spread * min_spread;
+  return surface;
+}
 
 // The neighbour stencils of region growing: node cells within the close and the search radius, and
 // for sparse nodes the coarse cells within two coarse cells (4 node cells) of the node's own.
@@ -274,25 +339,50 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
                                          const Stencils& stencils, const RegionGrowingConfig& config) {
   std::vector<LocalSurface> surfaces(nodes.size());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  // Moments about the centre node's mean: well conditioned whatever the map's extent.
   const auto over_cells = [&](std::size_t i, const std::vector<Eigen::Vector3i>& offsets) {
-    LocalPca pca(nodes[i]);
-    pca.add(nodes[i]);
+    const SurfaceNode& centre = nodes[i];
+    Moments m;
+    m.add(Eigen::Vector3d::Zero(), centre.num_points);
     for (const auto& offset : offsets) {
-      const std::int32_t j = index.find(nodes[i].key + offset);
-      if (j >= 0) pca.add(nodes[static_cast<std::size_t>(j)]);
+      const std::int32_t j = index.find(centre.key + offset);
+      if (j >= 0) m.add(nodes[static_cast<std::size_t>(j)].mean - centre.mean, nodes[static_cast<std::size_t>(j)].num_points);
     }
-    return pca.surface(config, solver);
+    return local_surface(m, centre.normal, config, solver);
   };
+  // The search radius through the coarse cells: a sparse neighbourhood is a few nodes in 27 cells
+  // rather than ~80 mostly empty node cells. Same neighbours as the search stencil.
+  int search_reach = 0, search_max_d2 = 0;
+  for (const auto& offset : stencils.search) {
+    search_reach = std::max(search_reach, offset.cwiseAbs().maxCoeff());
+    search_max_d2 = std::max(search_max_d2, offset.squaredNorm());
+  }
+  const auto over_search = [&](std::size_t i) {
+    const SurfaceNode& centre = nodes[i];
+    Moments m;
+    coarse.for_each_node_near(centre.key, search_reach, [&](std::int32_t j) {
+      const SurfaceNode& node = nodes[static_cast<std::size_t>(j)];
+      if ((node.key - centre.key).squaredNorm() <= search_max_d2) m.add(node.mean - centre.mean, node.num_points);
+    });
+    return local_surface(m, centre.normal, config, solver);
+  };
+  // The wide surface is the same for every node of a coarse cell (up to orientation): once per cell.
+  std::vector<LocalSurface> wide(coarse.num_cells());
+  std::vector<char> wide_done(coarse.num_cells(), 0);
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     if (nodes[i].num_points == 0) continue;
     surfaces[i] = over_cells(i, stencils.close);
     if (surfaces[i].reliable) continue;
-    surfaces[i] = over_cells(i, stencils.search);
+    surfaces[i] = over_search(i);
     surfaces[i].sparse = true;
     if (surfaces[i].reliable) continue;
-    LocalPca pca(nodes[i]);
-    coarse.for_each_node(nodes[i].key, stencils.sparse_coarse, [&](std::int32_t j) { pca.add(nodes[static_cast<std::size_t>(j)]); });
-    surfaces[i] = pca.surface(config, solver);
+    const auto c = static_cast<std::size_t>(coarse.cell(nodes[i].key));
+    if (!wide_done[c]) {
+      wide[c] = local_surface(coarse.moments_around(nodes[i].key, stencils.sparse_coarse), Eigen::Vector3d::Zero(), config, solver);
+      wide_done[c] = 1;
+    }
+    surfaces[i] = wide[c];
+    if (surfaces[i].normal.dot(nodes[i].normal) < 0.0) surfaces[i].normal = -surfaces[i].normal;
     surfaces[i].sparse = true;
   }
   return surfaces;
@@ -375,7 +465,11 @@ class Growth {
       };
       const Eigen::Vector3i key = nodes_[static_cast<std::size_t>(from)].key;
       if (surfaces_[static_cast<std::size_t>(from)].sparse) {
-        // A sparse surface: its scan lines lie further apart than the search radius.
+        // A sparse surface: its scan lines lie further apart than the search radius. Every node of
+        // a coarse cell has the same coarse neighbours, so the region visits them once per cell.
+        int& expanded_by = expanded_by_[static_cast<std::size_t>(coarse_.cell(key))];
+        if (expanded_by == region) continue;
+        expanded_by = region;
         coarse_.for_each_node(key, stencils_.sparse_coarse, visit);
         continue;
       }
@@ -478,6 +572,7 @@ class Growth {
   std::vector<std::int32_t> label_;
   std::vector<Eigen::Vector3i> adjacent_offsets_ = neighbour_offsets(std::sqrt(3.0) * config_.resolution, config_.resolution);
   std::vector<LocalSurface> surfaces_;
+  std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
   std::vector<std::pair<int, int>> contacts_;
 };
 
