@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 #include "geometry/predicates.hpp"
 
@@ -54,30 +56,65 @@ bool adjacent_edges(std::size_t i, std::size_t j, std::size_t n) noexcept {
   return j == i + 1 || (i == 0 && j == n - 1);
 }
 
-// Whether any edge of ring a meets any edge of ring b (closed segments).
-bool rings_meet(const Ring2& a, const Ring2& b) noexcept {
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const Vec2& a0 = a[i];
-    const Vec2& a1 = a[(i + 1) % a.size()];
-    for (std::size_t j = 0; j < b.size(); ++j) {
-      if (segments_intersect(a0, a1, b[j], b[(j + 1) % b.size()])) return true;
+// Calls stop(i, j) for the pairs of edges whose bounding boxes overlap (closed boxes), until it
+// returns true; edge i of a ring runs from vertex i to i + 1. With @p b null the pairs are those of
+// ring a with itself (i < j), else one edge of a (i) and one of b (j). A sweep over the edges sorted
+// by their lowest x: O(n log n) plus the overlapping pairs, instead of all n^2 pairs, which made the
+// simplicity checks of long hull rings the slowest part of the polygon stage.
+template <class Stop>
+bool any_overlapping_edges(const Ring2& a, const Ring2* b, Stop&& stop) {
+  struct Span {
+    double x_lo, x_hi, y_lo, y_hi;
+    std::uint32_t index;
+    bool of_b;
+  };
+  std::vector<Span> spans;
+  const auto add_ring = [&](const Ring2& ring, bool of_b) {
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+      const Vec2& p = ring[i];
+      const Vec2& q = ring[(i + 1) % ring.size()];
+      spans.push_back({std::min(p.x(), q.x()), std::max(p.x(), q.x()), std::min(p.y(), q.y()), std::max(p.y(), q.y()),
+                       static_cast<std::uint32_t>(i), of_b});
     }
+  };
+  add_ring(a, false);
+  if (b != nullptr) add_ring(*b, true);
+  std::sort(spans.begin(), spans.end(), [](const Span& l, const Span& r) { return l.x_lo < r.x_lo; });
+  std::vector<const Span*> active;
+  for (const Span& span : spans) {
+    // Edges ending left of this one's start cannot meet it or any later edge.
+    active.erase(std::remove_if(active.begin(), active.end(), [&](const Span* s) { return s->x_hi < span.x_lo; }), active.end());
+    for (const Span* other : active) {
+      if (other->y_hi < span.y_lo || span.y_hi < other->y_lo) continue;
+      if (b == nullptr) {
+        if (stop(std::min(other->index, span.index), std::max(other->index, span.index))) return true;
+      } else if (other->of_b != span.of_b) {
+        const Span* in_a = span.of_b ? other : &span;
+        const Span* in_b = span.of_b ? &span : other;
+        if (stop(in_a->index, in_b->index)) return true;
+      }
+    }
+    active.push_back(&span);
   }
   return false;
 }
 
+// Whether any edge of ring a meets any edge of ring b (closed segments).
+bool rings_meet(const Ring2& a, const Ring2& b) {
+  return any_overlapping_edges(a, &b, [&](std::size_t i, std::size_t j) {
+    return segments_intersect(a[i], a[(i + 1) % a.size()], b[j], b[(j + 1) % b.size()]);
+  });
+}
+
 // Whether rings a and b cross or share more than isolated vertices.
-bool rings_cross(const Ring2& a, const Ring2& b) noexcept {
-  for (std::size_t i = 0; i < a.size(); ++i) {
+bool rings_cross(const Ring2& a, const Ring2& b) {
+  return any_overlapping_edges(a, &b, [&](std::size_t i, std::size_t j) {
     const Vec2& a0 = a[i];
     const Vec2& a1 = a[(i + 1) % a.size()];
-    for (std::size_t j = 0; j < b.size(); ++j) {
-      const Vec2& b0 = b[j];
-      const Vec2& b1 = b[(j + 1) % b.size()];
-      if (segments_intersect(a0, a1, b0, b1) && !touch_at_shared_vertex(a0, a1, b0, b1)) return true;
-    }
-  }
-  return false;
+    const Vec2& b0 = b[j];
+    const Vec2& b1 = b[(j + 1) % b.size()];
+    return segments_intersect(a0, a1, b0, b1) && !touch_at_shared_vertex(a0, a1, b0, b1);
+  });
 }
 
 // Whether every vertex of @p inner not on @p outer's boundary has classification @p expected.
@@ -223,15 +260,10 @@ bool is_simple(const Ring2& ring) {
     if (ring[i] == ring[(i + 1) % n]) return false;
     if (folds_back(ring[i], ring[(i + 1) % n], ring[(i + 2) % n])) return false;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2& a = ring[i];
-    const Vec2& b = ring[(i + 1) % n];
-    for (std::size_t j = i + 1; j < n; ++j) {
-      if (adjacent_edges(i, j, n)) continue;  // they share a vertex; folds are checked above
-      if (segments_intersect(a, b, ring[j], ring[(j + 1) % n])) return false;
-    }
-  }
-  return true;
+  // Edges that share a vertex are skipped: folds are checked above.
+  return !any_overlapping_edges(ring, nullptr, [&](std::size_t i, std::size_t j) {
+    return !adjacent_edges(i, j, n) && segments_intersect(ring[i], ring[(i + 1) % n], ring[j], ring[(j + 1) % n]);
+  });
 }
 
 bool is_simple(const Polygon2& polygon) {

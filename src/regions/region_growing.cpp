@@ -19,11 +19,65 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Integer cell coordinates packed into 63 bits (21 per axis, +-2^20 cells: +-21 km at 2 cm).
+std::uint64_t pack_key(const Eigen::Vector3i& key) {
+  const auto field = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
+  return field(key.x()) | (field(key.y()) << 21) | (field(key.z()) << 42);
+}
+
+// Numbers distinct packed keys 0, 1, 2, ... in the order they are first inserted: open addressing
+// with linear probing, kept at most half full. Building with it costs one probe per key, where
+// sorting the keys to find the distinct ones cost more than the searches it served.
+class KeyNumbering {
+ public:
+  [[nodiscard]] std::int32_t find(std::uint64_t packed) const {
+    for (std::size_t slot = hash(packed) & mask_;; slot = (slot + 1) & mask_) {
+      if (slots_[slot].number < 0) return -1;
+      if (slots_[slot].packed == packed) return slots_[slot].number;
+    }
+  }
+  std::int32_t insert(std::uint64_t packed) {
+    if (2 * (size_ + 1) > slots_.size()) grow();
+    std::size_t slot = hash(packed) & mask_;
+    for (; slots_[slot].number >= 0; slot = (slot + 1) & mask_) {
+      if (slots_[slot].packed == packed) return slots_[slot].number;
+    }
+    slots_[slot] = {packed, static_cast<std::int32_t>(size_)};
+    return static_cast<std::int32_t>(size_++);
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return size_; }
+
+ private:
+  struct Slot {
+    std::uint64_t packed = 0;
+    std::int32_t number = -1;
+  };
+  static std::size_t hash(std::uint64_t key) {
+    key ^= key >> 33;
+    key *= 0xff51afd7ed558ccdULL;
+    key ^= key >> 33;
+    return static_cast<std::size_t>(key);
+  }
+  void grow() {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(std::max<std::size_t>(16, 2 * old.size()), Slot{});
+    mask_ = slots_.size() - 1;
+    for (const Slot& entry : old) {
+      if (entry.number < 0) continue;
+      std::size_t slot = hash(entry.packed) & mask_;
+      while (slots_[slot].number >= 0) slot = (slot + 1) & mask_;
+      slots_[slot] = entry;
+    }
+  }
+  std::vector<Slot> slots_ = std::vector<Slot>(16);
+  std::size_t mask_ = 15;
+  std::size_t size_ = 0;
+};
+
 // From a cell key to a node index: the neighbour searches do ~100 lookups per node, so this is the
-// hot loop of region growing. Two levels, like the map: an open-addressing table of 8^3-cell bricks
-// (small enough to stay in cache), then the brick's dense array of node indices, so that the
-// neighbours of a node are a few cache lines away from each other instead of anywhere in one big
-// hash table.
+// hot loop of region growing. Two levels, like the map: a table of 8^3-cell bricks (small enough to
+// stay in cache), then the brick's dense array of node indices, so that the neighbours of a node
+// are a few cache lines away from each other instead of anywhere in one big hash table.
 class KeyIndex {
  public:
   explicit KeyIndex(const std::vector<SurfaceNode>& nodes) {
@@ -32,15 +86,16 @@ class KeyIndex {
     for (const auto& node : nodes) keys.push_back(node.key);
     build(keys);
   }
+  /// @p keys must be distinct; find() returns positions in it.
   explicit KeyIndex(const std::vector<Eigen::Vector3i>& keys) { build(keys); }
 
   /// Node index at @p key, -1 for none. Remembers the last brick it found, since the neighbours of
   /// one node mostly share its brick: not thread-safe (one index per update, one thread).
   [[nodiscard]] std::int32_t find(const Eigen::Vector3i& key) const {
-    const std::uint64_t packed = pack(brick_of(key));
+    const std::uint64_t packed = pack_key(brick_of(key));
     if (packed != cached_packed_) {
       cached_packed_ = packed;
-      cached_brick_ = find_brick(packed);
+      cached_brick_ = bricks_.find(packed);
     }
     return cached_brick_ < 0 ? -1 : cells_[static_cast<std::size_t>(cached_brick_) * kBrickCells + cell_in_brick(key)];
   }
@@ -48,10 +103,6 @@ class KeyIndex {
  private:
   static constexpr int kBrickShift = 3;
   static constexpr std::size_t kBrickCells = std::size_t{1} << (3 * kBrickShift);
-  struct Slot {
-    std::uint64_t key = 0;
-    std::int32_t index = -1;
-  };
   static Eigen::Vector3i brick_of(const Eigen::Vector3i& key) {
     return {key.x() >> kBrickShift, key.y() >> kBrickShift, key.z() >> kBrickShift};
   }
@@ -59,46 +110,17 @@ class KeyIndex {
     constexpr int kMask = (1 << kBrickShift) - 1;
     return static_cast<std::size_t>((key.x() & kMask) | ((key.y() & kMask) << kBrickShift) | ((key.z() & kMask) << (2 * kBrickShift)));
   }
-  static std::uint64_t pack(const Eigen::Vector3i& key) {
-    const auto field = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
-    return field(key.x()) | (field(key.y()) << 21) | (field(key.z()) << 42);
-  }
-  static std::size_t hash(std::uint64_t key) {
-    key ^= key >> 33;
-    key *= 0xff51afd7ed558ccdULL;
-    key ^= key >> 33;
-    return static_cast<std::size_t>(key);
-  }
-  [[nodiscard]] std::int32_t find_brick(std::uint64_t packed) const {
-    for (std::size_t slot = hash(packed) & mask_;; slot = (slot + 1) & mask_) {
-      if (slots_[slot].index < 0) return -1;
-      if (slots_[slot].key == packed) return slots_[slot].index;
-    }
-  }
   // Two passes: number the bricks, then fill their cells, so the dense arrays are allocated once.
   void build(const std::vector<Eigen::Vector3i>& keys) {
-    std::vector<std::uint64_t> bricks(keys.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) bricks[i] = pack(brick_of(keys[i]));
-    std::vector<std::uint64_t> distinct = bricks;
-    std::sort(distinct.begin(), distinct.end());
-    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
-    std::size_t capacity = 16;
-    while (capacity < 2 * distinct.size()) capacity *= 2;
-    mask_ = capacity - 1;
-    slots_.assign(capacity, Slot{});
-    for (std::size_t b = 0; b < distinct.size(); ++b) {
-      std::size_t slot = hash(distinct[b]) & mask_;
-      while (slots_[slot].index >= 0) slot = (slot + 1) & mask_;
-      slots_[slot] = {distinct[b], static_cast<std::int32_t>(b)};
-    }
-    cells_.assign(distinct.size() * kBrickCells, -1);
+    std::vector<std::int32_t> brick(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) brick[i] = bricks_.insert(pack_key(brick_of(keys[i])));
+    cells_.assign(bricks_.size() * kBrickCells, -1);
     for (std::size_t i = 0; i < keys.size(); ++i) {
-      cells_[static_cast<std::size_t>(find_brick(bricks[i])) * kBrickCells + cell_in_brick(keys[i])] = static_cast<std::int32_t>(i);
+      cells_[static_cast<std::size_t>(brick[i]) * kBrickCells + cell_in_brick(keys[i])] = static_cast<std::int32_t>(i);
     }
   }
-  std::vector<Slot> slots_;
+  KeyNumbering bricks_;
   std::vector<std::int32_t> cells_;  // per brick, kBrickCells node indices (-1: none)
-  std::size_t mask_ = 0;
   mutable std::uint64_t cached_packed_ = ~std::uint64_t{0};  // no brick packs to this (63-bit keys)
   mutable std::int32_t cached_brick_ = -1;
 };
@@ -155,24 +177,28 @@ struct Moments {
 // each cell keeps the moments of its nodes so that a wide local plane costs 33 additions.
 class CoarseCells {
  public:
+  // Number the coarse cells in the order nodes first reach them, then sort the nodes by cell with
+  // a counting sort.
   explicit CoarseCells(const std::vector<SurfaceNode>& nodes) : order_(nodes.size()) {
     if (!nodes.empty()) reference_ = nodes.front().mean;
-    std::iota(order_.begin(), order_.end(), 0);
-    std::vector<std::uint64_t> cell_of(nodes.size());
-    for (std::size_t i = 0; i < nodes.size(); ++i) cell_of[i] = pack(coarse(nodes[i].key));
-    const auto packed = [&](std::int32_t i) { return cell_of[static_cast<std::size_t>(i)]; };
-    std::sort(order_.begin(), order_.end(), [&](std::int32_t a, std::int32_t b) { return packed(a) < packed(b); });
+    KeyNumbering numbering;
+    std::vector<std::int32_t> cell_of(nodes.size());
     std::vector<Eigen::Vector3i> keys;
-    for (std::size_t k = 0; k < order_.size(); ++k) {
-      const SurfaceNode& node = nodes[static_cast<std::size_t>(order_[k])];
-      if (k == 0 || packed(order_[k]) != packed(order_[k - 1])) {
-        keys.push_back(coarse(node.key));
-        begin_.push_back(static_cast<std::int32_t>(k));
-        moments_.emplace_back();
-      }
-      moments_.back().add(node.mean - reference_, node.num_points);
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const Eigen::Vector3i key = coarse(nodes[i].key);
+      cell_of[i] = numbering.insert(pack_key(key));
+      if (static_cast<std::size_t>(cell_of[i]) == keys.size()) keys.push_back(key);
     }
-    begin_.push_back(static_cast<std::int32_t>(order_.size()));
+    begin_.assign(keys.size() + 1, 0);
+    for (const std::int32_t c : cell_of) ++begin_[static_cast<std::size_t>(c) + 1];
+    std::partial_sum(begin_.begin(), begin_.end(), begin_.begin());
+    std::vector<std::int32_t> next(begin_.begin(), begin_.end() - 1);
+    moments_.resize(keys.size());
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const auto c = static_cast<std::size_t>(cell_of[i]);
+      order_[static_cast<std::size_t>(next[c]++)] = static_cast<std::int32_t>(i);
+      moments_[c].add(nodes[i].mean - reference_, nodes[i].num_points);
+    }
     index_ = std::make_unique<KeyIndex>(keys);
   }
 
@@ -223,10 +249,6 @@ class CoarseCells {
     const std::int32_t c = index_->find(cell);
     if (c < 0) return;
     for (std::int32_t k = begin_[static_cast<std::size_t>(c)]; k < begin_[static_cast<std::size_t>(c) + 1]; ++k) visit(order_[static_cast<std::size_t>(k)]);
-  }
-  static std::uint64_t pack(const Eigen::Vector3i& key) {
-    const auto field = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
-    return field(key.x()) | (field(key.y()) << 21) | (field(key.z()) << 42);
   }
   Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
   std::vector<std::int32_t> order_;  // node indices sorted by coarse cell

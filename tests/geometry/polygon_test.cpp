@@ -191,3 +191,83 @@ TEST(Polygon, SimplifyPolygonKeepsAHoleInsideABump) {
 
 }  // namespace
 }  // namespace planemap::geometry
+
+
+namespace planemap::geometry {
+namespace {
+
+// is_simple() and is_valid() find crossing edges with a sweep, not all pairs: check them against
+// the all-pairs definition on random rings, about half of which cross themselves, and random holes.
+using Vec2 = Eigen::Vector2d;
+using test::box_ring;
+
+namespace brute_force {
+double orient(const Vec2& a, const Vec2& b, const Vec2& c) { return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x(); }
+bool proper_or_touching(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  return ((o1 > 0) != (o2 > 0) || o1 == 0 || o2 == 0) && ((o3 > 0) != (o4 > 0) || o3 == 0 || o4 == 0) &&
+         std::max(a.x(), b.x()) >= std::min(c.x(), d.x()) && std::max(c.x(), d.x()) >= std::min(a.x(), b.x()) &&
+         std::max(a.y(), b.y()) >= std::min(c.y(), d.y()) && std::max(c.y(), d.y()) >= std::min(a.y(), b.y());
+}
+bool simple(const Ring2& r) {
+  const std::size_t n = r.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (j == i + 1 || (i == 0 && j == n - 1)) continue;
+      if (proper_or_touching(r[i], r[(i + 1) % n], r[j], r[(j + 1) % n])) return false;
+    }
+  return true;
+}
+bool rings_meet(const Ring2& a, const Ring2& b) {
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = 0; j < b.size(); ++j)
+      if (proper_or_touching(a[i], a[(i + 1) % a.size()], b[j], b[(j + 1) % b.size()])) return true;
+  return false;
+}
+}  // namespace brute_force
+
+Ring2 random_star(std::mt19937& rng, Vec2 centre, double radius, int vertices, double jitter) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Ring2 ring;
+  for (int k = 0; k < vertices; ++k) {
+    const double angle = 2.0 * 3.14159265358979 * (k + jitter * (unit(rng) - 0.5) * 4.0) / vertices;
+    const double r = radius * (0.3 + 0.7 * unit(rng));
+    ring.push_back(centre + r * Vec2(std::cos(angle), std::sin(angle)));
+  }
+  return ring;
+}
+
+TEST(Polygon, SimplicityByTheSweepEqualsAllPairs) {
+  std::mt19937 rng(7);
+  int crossing = 0, trials = 0;
+  for (int vertices : {5, 12, 40, 150}) {
+    for (int t = 0; t < 60; ++t, ++trials) {
+      const Ring2 ring = random_star(rng, {0.0, 0.0}, 1.0, vertices, t % 2 ? 0.0 : 1.0);
+      const bool expected = brute_force::simple(ring);
+      crossing += expected ? 0 : 1;
+      ASSERT_EQ(is_simple(ring), expected) << vertices << " vertices, trial " << t;
+    }
+  }
+  EXPECT_GT(crossing, trials / 5);  // the jittered stars cross themselves: both outcomes are exercised
+  EXPECT_LT(crossing, trials);
+}
+
+TEST(Polygon, HoleContactByTheSweepEqualsAllPairs) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> where(-0.8, 0.8);
+  int meeting = 0;
+  for (int t = 0; t < 200; ++t) {
+    Polygon2 polygon{box_ring(-1, -1, 1, 1), {random_star(rng, {where(rng), where(rng)}, 0.35, 9, 0.0)}};
+    std::reverse(polygon.holes[0].begin(), polygon.holes[0].end());
+    const bool meet = brute_force::rings_meet(polygon.outer, polygon.holes[0]);
+    meeting += meet ? 1 : 0;
+    const bool hole_simple = brute_force::simple(polygon.holes[0]);
+    if (meet || !hole_simple) EXPECT_FALSE(is_simple(polygon)) << "trial " << t;
+    else EXPECT_TRUE(is_simple(polygon)) << "trial " << t;  // a star around its centre inside the box
+  }
+  EXPECT_GT(meeting, 10);
+  EXPECT_LT(meeting, 190);
+}
+
+}  // namespace
+}  // namespace planemap::geometry
