@@ -100,6 +100,47 @@ class KeyIndex {
     return cached_brick_ < 0 ? -1 : cells_[static_cast<std::size_t>(cached_brick_) * kBrickCells + cell_in_brick(key)];
   }
 
+  /// Calls @p visit(node index) for each offset from @p key that holds a node, in offset order.
+  /// Offsets that stay inside the key's brick (most of them) skip the brick lookup entirely.
+  template <class Visit>
+  void for_each(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets, Visit&& visit) const {
+    constexpr int kMask = (1 << kBrickShift) - 1;
+    const std::int32_t brick = bricks_.find(pack_key(brick_of(key)));
+    const std::int32_t* cells = brick < 0 ? nullptr : cells_.data() + static_cast<std::size_t>(brick) * kBrickCells;
+    const int lx = key.x() & kMask, ly = key.y() & kMask, lz = key.z() & kMask;
+    for (const auto& offset : offsets) {
+      const int x = lx + offset.x(), y = ly + offset.y(), z = lz + offset.z();
+      std::int32_t node;
+      if (((x | y | z) & ~kMask) == 0) {  // all three within [0, 8): same brick
+        node = cells == nullptr ? -1 : cells[x | (y << kBrickShift) | (z << (2 * kBrickShift))];
+      } else {
+        node = find(key + offset);
+      }
+      if (node >= 0) visit(node);
+    }
+  }
+
+  /// Calls @p visit(node index) for each key of the box [@p low, @p high] that holds a node.
+  template <class Visit>
+  void for_each_in_box(const Eigen::Vector3i& low, const Eigen::Vector3i& high, Visit&& visit) const {
+    constexpr int kMask = (1 << kBrickShift) - 1;
+    const std::int32_t brick = bricks_.find(pack_key(brick_of(low)));
+    const std::int32_t* cells = brick < 0 ? nullptr : cells_.data() + static_cast<std::size_t>(brick) * kBrickCells;
+    const int lx = low.x() & kMask, ly = low.y() & kMask, lz = low.z() & kMask;
+    for (int dz = 0; dz <= high.z() - low.z(); ++dz)
+      for (int dy = 0; dy <= high.y() - low.y(); ++dy)
+        for (int dx = 0; dx <= high.x() - low.x(); ++dx) {
+          const int x = lx + dx, y = ly + dy, z = lz + dz;
+          std::int32_t node;
+          if (((x | y | z) & ~kMask) == 0) {
+            node = cells == nullptr ? -1 : cells[x | (y << kBrickShift) | (z << (2 * kBrickShift))];
+          } else {
+            node = find(low + Eigen::Vector3i(dx, dy, dz));
+          }
+          if (node >= 0) visit(node);
+        }
+  }
+
  private:
   static constexpr int kBrickShift = 3;
   static constexpr std::size_t kBrickCells = std::size_t{1} << (3 * kBrickShift);
@@ -215,40 +256,34 @@ class CoarseCells {
   template <class Visit>
   void for_each_node(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets, Visit&& visit) const {
     const Eigen::Vector3i centre = coarse(key);
-    visit_cell(centre, visit);
-    for (const auto& offset : offsets) visit_cell(centre + offset, visit);
+    const auto visit_cell = [&](std::int32_t c) { visit_nodes_of(c, visit); };
+    if (const std::int32_t c = index_->find(centre); c >= 0) visit_cell(c);
+    index_->for_each(centre, offsets, visit_cell);
   }
 
   /// Calls @p visit with every node in the coarse cells that overlap the node cells within @p reach
   /// cells of @p key along each axis (a superset of those cells: the caller filters by distance).
   template <class Visit>
   void for_each_node_near(const Eigen::Vector3i& key, int reach, Visit&& visit) const {
-    const Eigen::Vector3i low = coarse(key - Eigen::Vector3i::Constant(reach));
-    const Eigen::Vector3i high = coarse(key + Eigen::Vector3i::Constant(reach));
-    for (int z = low.z(); z <= high.z(); ++z)
-      for (int y = low.y(); y <= high.y(); ++y)
-        for (int x = low.x(); x <= high.x(); ++x) visit_cell(Eigen::Vector3i(x, y, z), visit);
+    index_->for_each_in_box(coarse(key - Eigen::Vector3i::Constant(reach)), coarse(key + Eigen::Vector3i::Constant(reach)),
+                            [&](std::int32_t c) { visit_nodes_of(c, visit); });
   }
 
   /// Moments of all nodes in the coarse cells at @p offsets (and the cell itself) around @p key's.
   [[nodiscard]] Moments moments_around(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets) const {
     const Eigen::Vector3i centre = coarse(key);
     Moments total;
-    const auto add = [&](const Eigen::Vector3i& c) {
-      const std::int32_t found = index_->find(c);
-      if (found >= 0) total.add(moments_[static_cast<std::size_t>(found)]);
-    };
-    add(centre);
-    for (const auto& offset : offsets) add(centre + offset);
+    const auto add = [&](std::int32_t c) { total.add(moments_[static_cast<std::size_t>(c)]); };
+    if (const std::int32_t c = index_->find(centre); c >= 0) add(c);
+    index_->for_each(centre, offsets, add);
     return total;
   }
 
  private:
   template <class Visit>
-  void visit_cell(const Eigen::Vector3i& cell, Visit& visit) const {
-    const std::int32_t c = index_->find(cell);
-    if (c < 0) return;
-    for (std::int32_t k = begin_[static_cast<std::size_t>(c)]; k < begin_[static_cast<std::size_t>(c) + 1]; ++k) visit(order_[static_cast<std::size_t>(k)]);
+  void visit_nodes_of(std::int32_t cell, Visit& visit) const {
+    const auto c = static_cast<std::size_t>(cell);
+    for (std::int32_t k = begin_[c]; k < begin_[c + 1]; ++k) visit(order_[static_cast<std::size_t>(k)]);
   }
   Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
   std::vector<std::int32_t> order_;  // node indices sorted by coarse cell
@@ -366,10 +401,9 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
     const SurfaceNode& centre = nodes[i];
     Moments m;
     m.add(Eigen::Vector3d::Zero(), centre.num_points);
-    for (const auto& offset : offsets) {
-      const std::int32_t j = index.find(centre.key + offset);
-      if (j >= 0) m.add(nodes[static_cast<std::size_t>(j)].mean - centre.mean, nodes[static_cast<std::size_t>(j)].num_points);
-    }
+    index.for_each(centre.key, offsets, [&](std::int32_t j) {
+      m.add(nodes[static_cast<std::size_t>(j)].mean - centre.mean, nodes[static_cast<std::size_t>(j)].num_points);
+    });
     return local_surface(m, centre.normal, config, solver);
   };
   // The search radius through the coarse cells: a sparse neighbourhood is a few nodes in 27 cells
@@ -495,10 +529,7 @@ class Growth {
         coarse_.for_each_node(key, stencils_.sparse_coarse, visit);
         continue;
       }
-      for (const auto& offset : stencils_.search) {
-        const std::int32_t j = index_.find(key + offset);
-        if (j >= 0) visit(j);
-      }
+      index_.for_each(key, stencils_.search, visit);
     }
     refit(region);
   }
@@ -554,10 +585,7 @@ class Growth {
     for (const std::int32_t node : r.nodes) {
       const Eigen::Vector3i& key = nodes_[static_cast<std::size_t>(node)].key;
       int members = 0;
-      for (const auto& offset : adjacent_offsets_) {
-        const std::int32_t j = index_.find(key + offset);
-        members += (j >= 0 && label_[static_cast<std::size_t>(j)] == region) ? 1 : 0;
-      }
+      index_.for_each(key, adjacent_offsets_, [&](std::int32_t j) { members += label_[static_cast<std::size_t>(j)] == region ? 1 : 0; });
       if (members >= 7) interior.add(nodes_[static_cast<std::size_t>(node)]);
     }
     const bool enough = interior.nodes >= 10 && 3 * interior.nodes >= static_cast<int>(r.nodes.size());
