@@ -32,9 +32,9 @@ struct RingRecoverySettings {
   /// Laser elevations [deg], ring order (index = ring). Must be strictly decreasing or increasing.
   std::vector<double> elevations_deg = hdl64e_elevations_deg();
   /// kElevationTable: a point farther than this from its nearest laser [deg] gets kNoRing. > 0.
-  double elevation_tolerance_deg = 0.15;
+  double elevation_tolerance_deg = 0.05;
   /// kElevationTable is accepted when at least this fraction of the finite points is within the
-  /// tolerance, otherwise the result is kNone. In (0, 1].
+  /// tolerance and no laser holds more than half of them, otherwise the result is kNone. In (0, 1].
   double min_matched_fraction = 0.9;
   /// kScanOrder: azimuth drop (in the sweep direction) that marks a new ring [deg]. In (0, 360).
   double wrap_min_jump_deg = 180.0;

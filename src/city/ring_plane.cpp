@@ -152,10 +152,13 @@ RingPlaneFit fit_ring_plane(const std::vector<Eigen::Vector3f>& sensor_points, c
     fit.azimuth_rad += offset * 2.0 * kPi / bins;
   }
   // Sec. V-A: phi_0 and h extrapolated to sigma = 0 from the azimuths around theta_k.
+  // Only the valley of the minimum (sigma within 3x the smallest) is used: past it the azimuths
+  // see obstacles, not the floor, and would bend the line.
   std::vector<double> sig, ph, hh;
   for (int j = k - s.ring_fit_extrapolation_bins; j <= k + s.ring_fit_extrapolation_bins; ++j) {
     if (at(j) < 0) continue;
     const RingFitSample& t = fit.samples[static_cast<std::size_t>(at(j))];
+    if (t.sigma > 3.0 * best->sigma) continue;
     sig.push_back(t.sigma);
     ph.push_back(t.phi0_rad);
     hh.push_back(t.height_m);

@@ -65,8 +65,9 @@ std::vector<float> sweep_angles(const std::vector<Eigen::Vector3f>& p) {
   return a;
 }
 
+// Elevation seen from the sensor [deg] (fast_atan2: ~1e-4 deg, far below the laser spacing).
 float elevation_deg(const Eigen::Vector3f& p) {
-  return static_cast<float>(std::atan2(p.z(), std::hypot(p.x(), p.y())) / kDegToRad);
+  return static_cast<float>(fast_atan2(p.z(), std::sqrt(p.x() * p.x() + p.y() * p.y())) / kDegToRad);
 }
 
 // Scan order: a new sweep starts where the sweep angle drops by more than the wrap jump. Accepted
@@ -107,6 +108,7 @@ bool rings_from_elevation(const std::vector<Eigen::Vector3f>& p, const RingRecov
   if (decreasing) std::reverse(ascending.begin(), ascending.end());
   std::size_t finite = 0;
   std::size_t matched = 0;
+  std::vector<std::size_t> per_laser(e.size(), 0);
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!p[i].allFinite()) continue;
     ++finite;
@@ -117,7 +119,12 @@ bool rings_from_elevation(const std::vector<Eigen::Vector3f>& p, const RingRecov
     const auto k = static_cast<std::size_t>(it - ascending.begin());
     ring[i] = static_cast<std::uint16_t>(decreasing ? e.size() - 1 - k : k);
     ++matched;
+    ++per_laser[k];
   }
+  // A scan spreads over the lasers; points all near one elevation (far data seen from a sensor
+  // pose that is not theirs, e.g. airborne UTM with VIEWPOINT 0) are no scan.
+  const std::size_t busiest = *std::max_element(per_laser.begin(), per_laser.end());
+  if (e.size() >= 4 && 2 * busiest > matched) return false;
   return finite > 0 && static_cast<double>(matched) >= s.min_matched_fraction * static_cast<double>(finite);
 }
 
