@@ -1,0 +1,226 @@
+// Random plane extraction: Section III-B, Table III and Eq. 3 of "3D City Models: Mapping Approach
+// using LIDAR technology".
+#include "planemap/plane_extraction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+#include <nanoflann.hpp>
+
+#include "planemap/error.hpp"
+
+namespace planemap {
+namespace {
+
+/// nanoflann's view of the considered points.
+struct PointsAdaptor {
+  const std::vector<Eigen::Vector3f>& points;
+  [[nodiscard]] std::size_t kdtree_get_point_count() const { return points.size(); }
+  [[nodiscard]] float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][static_cast<int>(dim)]; }
+  template <typename Box>
+  bool kdtree_get_bbox(Box& /*box*/) const {
+    return false;
+  }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>, PointsAdaptor,
+                                                   3, std::uint32_t>;
+
+/// A plane fitted to a point set, with the spread of the set along the plane's axes.
+struct PlaneFit {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double sigma_min = 0.0;  ///< RMS distance of the points from the plane [m].
+  double sigma_mid = 0.0;  ///< RMS spread along the second principal axis [m].
+};
+
+/// The points the extraction works on: the finite, distinct considered points, compacted.
+struct WorkSet {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::size_t> original;  ///< Index in the caller's points, ascending.
+};
+
+WorkSet make_work_set(const std::vector<Eigen::Vector3f>& points, const std::vector<std::size_t>& indices) {
+  std::vector<std::size_t> sorted = indices;
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  if (!sorted.empty() && sorted.back() >= points.size()) {
+    throw InvalidArgument("extract_planes: index " + std::to_string(sorted.back()) + " is out of range (" +
+                          std::to_string(points.size()) + " points)");
+  }
+  WorkSet set;
+  set.points.reserve(sorted.size());
+  set.original.reserve(sorted.size());
+  for (const std::size_t i : sorted) {
+    if (!points[i].allFinite()) continue;
+    set.points.push_back(points[i]);
+    set.original.push_back(i);
+  }
+  return set;
+}
+
+// Eq. 3: the plane B x + C y + D z + E = 0 through the points is the singular vector of the
+// smallest singular value of A. On centred points that is the eigenvector of the smallest
+// eigenvalue of their covariance (the same total-least-squares plane, better conditioned).
+PlaneFit fit_plane(const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint32_t>& ids) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const std::uint32_t i : ids) sum += points[i].cast<double>();
+  const double n = static_cast<double>(ids.size());
+  PlaneFit fit;
+  fit.centroid = sum / n;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const std::uint32_t i : ids) {
+    const Eigen::Vector3d d = points[i].cast<double>() - fit.centroid;
+    scatter.noalias() += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter / n);
+  fit.normal = solver.eigenvectors().col(0).normalized();  // eigenvalues ascending
+  fit.sigma_min = std::sqrt(std::max(solver.eigenvalues()(0), 0.0));
+  fit.sigma_mid = std::sqrt(std::max(solver.eigenvalues()(1), 0.0));
+  return fit;
+}
+
+// Step (i): the seed and its nearest remaining neighbours (up to k of the 2k nearest points).
+void seed_neighbourhood(const KdTree& tree, const WorkSet& set, const std::vector<char>& removed, std::uint32_t seed,
+                        int k, std::vector<std::uint32_t>& out) {
+  const std::size_t query = std::min<std::size_t>(2 * static_cast<std::size_t>(k), set.points.size());
+  std::vector<std::uint32_t> ids(query);
+  std::vector<float> distances(query);
+  const std::size_t found = tree.knnSearch(set.points[seed].data(), query, ids.data(), distances.data());
+  out.clear();
+  for (std::size_t j = 0; j < found && out.size() < static_cast<std::size_t>(k); ++j) {
+    if (!removed[ids[j]]) out.push_back(ids[j]);
+  }
+}
+
+// Step (iii): the remaining points within epsilon of the plane (float, as the points are).
+void collect_inliers(const WorkSet& set, const std::vector<std::uint32_t>& pool, const PlaneFit& fit,
+                     double epsilon, std::vector<std::uint32_t>& out) {
+  const Eigen::Vector3f n = fit.normal.cast<float>();
+  const Eigen::Vector3f c = fit.centroid.cast<float>();
+  const auto eps = static_cast<float>(epsilon);
+  out.clear();
+  for (const std::uint32_t i : pool) {
+    if (std::abs(n.dot(set.points[i] - c)) <= eps) out.push_back(i);
+  }
+}
+
+// Steps (iv)-(vi): refit on the inliers and collect again; the final model is fitted to S_j.
+PlaneFit refine_plane(const WorkSet& set, const std::vector<std::uint32_t>& pool, PlaneFit fit,
+                      const PlaneExtractionSettings& s, std::vector<std::uint32_t>& inliers) {
+  for (int r = 0; r < s.refine_iterations && inliers.size() > s.min_inliers; ++r) {
+    fit = fit_plane(set.points, inliers);
+    collect_inliers(set, pool, fit, s.inlier_distance, inliers);
+  }
+  if (inliers.size() > s.min_inliers) fit = fit_plane(set.points, inliers);
+  return fit;
+}
+
+ExtractedPlane make_plane(const WorkSet& set, const PlaneFit& fit, const std::vector<std::uint32_t>& inliers,
+                          const Eigen::Vector3d& viewpoint) {
+  ExtractedPlane plane;
+  plane.normal = fit.normal.dot(viewpoint - fit.centroid) < 0.0 ? Eigen::Vector3d(-fit.normal) : fit.normal;
+  plane.centroid = fit.centroid;
+  plane.offset = plane.normal.dot(fit.centroid);
+  plane.inliers.reserve(inliers.size());
+  double sum_sq = 0.0;
+  for (const std::uint32_t i : inliers) {
+    plane.inliers.push_back(set.original[i]);
+    const double d = plane.normal.dot(set.points[i].cast<double>()) - plane.offset;
+    sum_sq += d * d;
+  }
+  plane.rms = inliers.empty() ? 0.0 : std::sqrt(sum_sq / static_cast<double>(inliers.size()));
+  return plane;
+}
+
+// Step (vii): S <- S \ S_j, keeping the pool ascending (so the draws stay repeatable).
+void remove_inliers(const std::vector<std::uint32_t>& inliers, std::vector<char>& removed,
+                    std::vector<std::uint32_t>& pool) {
+  for (const std::uint32_t i : inliers) removed[i] = 1;
+  pool.erase(std::remove_if(pool.begin(), pool.end(), [&](std::uint32_t i) { return removed[i] != 0; }), pool.end());
+}
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw InvalidArgument("PlaneExtractionSettings: " + what);
+}
+
+}  // namespace
+
+void PlaneExtractionSettings::validate() const {
+  require(num_neighbors >= 3, "num_neighbors must be >= 3, got " + std::to_string(num_neighbors));
+  require(std::isfinite(inlier_distance) && inlier_distance > 0.0,
+          "inlier_distance must be finite and > 0 [m], got " + std::to_string(inlier_distance));
+  require(min_inliers >= 3, "min_inliers must be >= 3, got " + std::to_string(min_inliers));
+  require(max_consecutive_failures >= 1,
+          "max_consecutive_failures must be >= 1, got " + std::to_string(max_consecutive_failures));
+  require(!std::isnan(max_seed_rms) && max_seed_rms > 0.0,
+          "max_seed_rms must be > 0 [m] (infinity disables the check), got " + std::to_string(max_seed_rms));
+  require(refine_iterations >= 1, "refine_iterations must be >= 1, got " + std::to_string(refine_iterations));
+}
+
+PlaneExtractionResult extract_planes(const std::vector<Eigen::Vector3f>& points, const std::vector<std::size_t>& indices,
+                                     const PlaneExtractionSettings& settings, const Eigen::Vector3d& viewpoint) {
+  settings.validate();
+  if (!viewpoint.allFinite()) throw InvalidArgument("extract_planes: the viewpoint is not finite");
+  const WorkSet set = make_work_set(points, indices);
+  PlaneExtractionResult result;
+  if (set.points.empty()) return result;
+  if (set.points.size() > std::numeric_limits<std::uint32_t>::max()) {
+    throw InvalidArgument("extract_planes: more than 2^32 points");
+  }
+  const PointsAdaptor adaptor{set.points};
+  const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  std::vector<std::uint32_t> pool(set.points.size());
+  for (std::size_t i = 0; i < pool.size(); ++i) pool[i] = static_cast<std::uint32_t>(i);
+  std::vector<char> removed(set.points.size(), 0);
+  std::mt19937_64 rng(settings.seed);
+  std::vector<std::uint32_t> neighbours;
+  std::vector<std::uint32_t> inliers;
+  int failures = 0;
+  // Table III: "Do ... until (C < M)", with a bound on failed tries in a row.
+  while (pool.size() >= std::max<std::size_t>(settings.min_remaining, 3) &&
+         failures < settings.max_consecutive_failures) {
+    ++result.tries;
+    ++failures;
+    ++result.failed_tries;
+    // (i) a random remaining point and its neighbours.
+    const std::uint32_t seed = pool[static_cast<std::size_t>(rng() % pool.size())];
+    seed_neighbourhood(tree, set, removed, seed, settings.num_neighbors, neighbours);
+    if (neighbours.size() < std::max<std::size_t>(3, static_cast<std::size_t>(settings.num_neighbors) / 2)) continue;
+    // (ii) the model plane of the neighbourhood (Eq. 3), if it is a plane at all.
+    const PlaneFit seed_fit = fit_plane(set.points, neighbours);
+    if (seed_fit.sigma_min > settings.max_seed_rms || seed_fit.sigma_mid < 3.0 * seed_fit.sigma_min) continue;
+    // (iii) its inliers among the remaining points; accept when more than N.
+    collect_inliers(set, pool, seed_fit, settings.inlier_distance, inliers);
+    if (inliers.size() <= settings.min_inliers) continue;
+    // (iv)-(vi) the final model from the inliers; (vii) remove them.
+    const PlaneFit fit = refine_plane(set, pool, seed_fit, settings, inliers);
+    if (inliers.size() <= settings.min_inliers) continue;
+    result.planes.push_back(make_plane(set, fit, inliers, viewpoint));
+    remove_inliers(inliers, removed, pool);
+    failures = 0;
+    --result.failed_tries;
+  }
+  result.remaining.reserve(pool.size());
+  for (const std::uint32_t i : pool) result.remaining.push_back(set.original[i]);
+  return result;
+}
+
+PlaneExtractionResult extract_planes(const PointCloud& cloud, const std::vector<std::size_t>& indices,
+                                     const PlaneExtractionSettings& settings) {
+  return extract_planes(cloud.points, indices, settings, cloud.sensor_origin());
+}
+
+std::vector<std::size_t> finite_indices(const PointCloud& cloud) {
+  std::vector<std::size_t> indices;
+  indices.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (cloud.points[i].allFinite()) indices.push_back(i);
+  }
+  return indices;
+}
+
+}  // namespace planemap
