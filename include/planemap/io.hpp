@@ -1,6 +1,6 @@
 #pragma once
 /// @file io.hpp
-/// @brief Reading and writing point clouds: PCD, PLY, KITTI .bin, XYZ/CSV text.
+/// @brief Reading and writing point clouds: PCD, PLY, KITTI .bin, XYZ/CSV text; reading LAS.
 ///
 /// **Fields.** Readers map stored fields to PointCloud members by name (case-insensitive; the first
 /// field of a name with one element wins):
@@ -54,6 +54,12 @@
 ///   without it the columns are x y z [intensity] and further ones are extra fields `column_5`, ...
 ///   Extra columns are read as doubles (F8). The writer adds a names line unless the columns are
 ///   just x y z [intensity], and writes the shortest text that reads back to the same value.
+/// - LAS (read only): versions 1.0-1.4, uncompressed point data record formats 0-10. Coordinates
+///   are X * scale + offset in double precision, stored as floats relative to an origin at the
+///   first point floored to whole metres (UTM keeps its millimetres). intensity -> intensity,
+///   classification (5 bits in formats 0-5, 8 in 6-10) -> label; return_number, number_of_returns
+///   (U1), gps_time (F8), red green blue and nir (U2) -> extra fields where the format has them.
+///   LAZ (compressed) is refused with an InputError. See docs/formats.md.
 
 #include <cstdint>
 #include <filesystem>
@@ -64,11 +70,13 @@
 namespace planemap {
 
 enum class CloudFormat {
-  kAuto,  ///< From the file extension (.pcd, .ply, .bin, .xyz/.txt/.csv, any case).
+  kAuto,  ///< From the file extension (.pcd, .ply, .bin, .xyz/.txt/.csv, .las/.laz, any case).
   kPcd,
   kPly,
   kKittiBin,  ///< float32 x y z intensity per point, no header.
   kXyz,       ///< Text: x y z [intensity], separated by spaces, tabs or commas; '#' comments.
+  kLas,       ///< ASPRS LAS 1.0-1.4, uncompressed, point formats 0-10 (read only; .las, and .laz to say
+              ///< that compressed LAZ is not supported).
 };
 
 enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
@@ -109,7 +117,7 @@ struct WriteOptions {
 ///         (PointCloud::check_consistent()), an extra field that cannot be written back as itself
 ///         (a name planemap interprets, white space, a duplicate, an unknown type), or a format that
 ///         cannot hold the cloud (64-bit integers in PLY, far world coordinates in KITTI, more than
-///         4 GiB of binary_compressed data).
+///         4 GiB of binary_compressed data), and for LAS, which planemap does not write.
 void write_cloud(const std::filesystem::path& file, const PointCloud& cloud, const WriteOptions& options = {});
 
 /// The format a path's extension selects. @throws InvalidArgument for an unknown extension.

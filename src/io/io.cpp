@@ -28,8 +28,9 @@ CloudFormat format_from_extension(const std::filesystem::path& file) {
   if (ext == ".ply") return CloudFormat::kPly;
   if (ext == ".bin") return CloudFormat::kKittiBin;
   if (ext == ".xyz" || ext == ".txt" || ext == ".csv") return CloudFormat::kXyz;
+  if (ext == ".las" || ext == ".laz") return CloudFormat::kLas;  // LAZ: read_cloud says it is not supported
   throw InvalidArgument(file.string() + ": unknown point cloud extension '" + file.extension().string() +
-                        "' (expected .pcd, .ply, .bin, .xyz, .txt or .csv)");
+                        "' (expected .pcd, .ply, .bin, .xyz, .txt, .csv or .las)");
 }
 
 PointCloud read_cloud(const std::filesystem::path& file, const ReadOptions& options) {
@@ -37,6 +38,7 @@ PointCloud read_cloud(const std::filesystem::path& file, const ReadOptions& opti
     case CloudFormat::kPcd: return io_detail::read_pcd(file, options);
     case CloudFormat::kPly: return io_detail::read_ply(file, options);
     case CloudFormat::kKittiBin: return io_detail::read_kitti(file, options);
+    case CloudFormat::kLas: return io_detail::read_las(file, options);
     case CloudFormat::kXyz:
     case CloudFormat::kAuto: break;
   }
@@ -48,6 +50,8 @@ void write_cloud(const std::filesystem::path& file, const PointCloud& cloud, con
     case CloudFormat::kPcd: io_detail::write_pcd(file, cloud, options.pcd_encoding); return;
     case CloudFormat::kPly: io_detail::write_ply(file, cloud, options.ply_encoding); return;
     case CloudFormat::kKittiBin: io_detail::write_kitti(file, cloud); return;
+    case CloudFormat::kLas:
+      throw InvalidArgument(file.string() + ": planemap reads LAS but does not write it; write PCD or PLY");
     case CloudFormat::kXyz:
     case CloudFormat::kAuto: break;
   }
@@ -59,6 +63,7 @@ CloudFileInfo read_cloud_file_info(const std::filesystem::path& file, CloudForma
     case CloudFormat::kPcd: return io_detail::pcd_info(file);
     case CloudFormat::kPly: return io_detail::ply_info(file);
     case CloudFormat::kKittiBin: return io_detail::kitti_info(file);
+    case CloudFormat::kLas: return io_detail::las_info(file);
     case CloudFormat::kXyz:
     case CloudFormat::kAuto: break;
   }

@@ -226,6 +226,7 @@ class LineReader {
 [[nodiscard]] PointCloud read_ply(const std::filesystem::path& file, const ReadOptions& options);
 [[nodiscard]] PointCloud read_kitti(const std::filesystem::path& file, const ReadOptions& options);
 [[nodiscard]] PointCloud read_xyz(const std::filesystem::path& file, const ReadOptions& options);
+[[nodiscard]] PointCloud read_las(const std::filesystem::path& file, const ReadOptions& options);
 
 void write_pcd(const std::filesystem::path& file, const PointCloud& cloud, PcdEncoding encoding);
 void write_ply(const std::filesystem::path& file, const PointCloud& cloud, PlyEncoding encoding);
@@ -236,5 +237,6 @@ void write_xyz(const std::filesystem::path& file, const PointCloud& cloud);
 [[nodiscard]] CloudFileInfo ply_info(const std::filesystem::path& file);
 [[nodiscard]] CloudFileInfo kitti_info(const std::filesystem::path& file);
 [[nodiscard]] CloudFileInfo xyz_info(const std::filesystem::path& file);
+[[nodiscard]] CloudFileInfo las_info(const std::filesystem::path& file);
 
 }  // namespace planemap::io_detail

@@ -66,7 +66,7 @@ TEST_F(BadInput, DirectoryIsNotACloud) {
 }
 
 TEST_F(BadInput, UnknownExtensionIsInvalidArgument) {
-  EXPECT_THROW((void)read_cloud(write("cloud.las", "x")), InvalidArgument);
+  EXPECT_THROW((void)read_cloud(write("cloud.e57", "x")), InvalidArgument);
 }
 
 // ---- PCD header ----

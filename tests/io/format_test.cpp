@@ -35,7 +35,9 @@ TEST(FormatFromExtension, KnownExtensionsAnyCase) {
   EXPECT_EQ(format_from_extension("d.xyz"), CloudFormat::kXyz);
   EXPECT_EQ(format_from_extension("d.txt"), CloudFormat::kXyz);
   EXPECT_EQ(format_from_extension("d.CSV"), CloudFormat::kXyz);
-  EXPECT_THROW((void)format_from_extension("e.las"), InvalidArgument);
+  EXPECT_EQ(format_from_extension("e.las"), CloudFormat::kLas);
+  EXPECT_EQ(format_from_extension("e.LAZ"), CloudFormat::kLas);  // read_cloud refuses it with a clear message
+  EXPECT_THROW((void)format_from_extension("e.e57"), InvalidArgument);
   EXPECT_THROW((void)format_from_extension("noextension"), InvalidArgument);
 }
 
