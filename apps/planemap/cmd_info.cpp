@@ -67,7 +67,7 @@ void add_info_command(CLI::App& app, Context& context) {
   auto* command = app.add_subcommand("info", "Describe point-cloud files: format, fields, size, bounds, sensor pose");
   static std::vector<std::filesystem::path> files;
   static bool json = false;
-  command->add_option("FILE", files, "PCD, PLY, KITTI .bin or XYZ/CSV files")->required();
+  command->add_option("FILE", files, "PCD, PLY, KITTI .bin, XYZ/CSV or LAS files")->required();
   command->add_flag("--json", json, "One JSON object per line instead of text");
   command->footer(
       "Examples:\n"

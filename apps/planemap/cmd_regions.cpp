@@ -55,7 +55,7 @@ RegionsRun run_regions(PlanarRegionPipeline& pipeline, const std::vector<PointCl
 void add_regions_command(CLI::App& app, Context& context) {
   auto* command = app.add_subcommand("regions", "Planar regions (concave hulls + convex polygons) from scans");
   static RegionsOptions options;
-  command->add_option("INPUT", options.inputs, "Point clouds (PCD/PLY/KITTI/XYZ), accumulated in order")->required();
+  command->add_option("INPUT", options.inputs, "Point clouds (PCD/PLY/KITTI/XYZ/LAS), accumulated in order")->required();
   command->add_option("-o,--output", options.output, "Regions JSON (planemap.regions/1)")->capture_default_str();
   command->add_option("--labels-out", options.labels_out, "int32 region id per input point (-1: none)");
   command->add_option("--png", options.png, "Picture: top and perspective views, regions coloured");

@@ -190,12 +190,15 @@ std::vector<std::int32_t> merge_modes(const std::vector<Eigen::Vector2d>& modes,
 // kernel reach of each other are merged when the density on their best connection (the lower of
 // the two cells' densities, the highest such pair) is at least min_saddle_ratio of the lower of
 // their peaks. A dip in density (a gap, a thinly scanned strip) splits; noise on a plateau does not.
-void merge_by_saddles(const CellGrid& grid, const Climbs& climbs, const MeanShiftSettings& s,
-                      std::vector<std::int32_t>& root) {
+using Saddles = std::unordered_map<std::uint64_t, double>;  ///< Cluster pair -> best connection density.
+
+// The best connection of every pair of clusters with cells within one bandwidth of each other.
+Saddles connection_saddles(const CellGrid& grid, const Climbs& climbs, const MeanShiftSettings& s,
+                           const std::vector<std::int32_t>& root) {
   std::vector<double> density(grid.centroid.size());
   for (std::size_t c = 0; c < density.size(); ++c) density[c] = shifted_mean(grid, grid.centroid[c], s).weight;
   const auto cluster_of = [&](std::size_t c) { return root[static_cast<std::size_t>(climbs.cell_mode[c])]; };
-  std::unordered_map<std::uint64_t, double> saddles;  // cluster pair -> best connection density
+  Saddles saddles;
   const double reach_sq = s.bandwidth * s.bandwidth;
   const auto span = static_cast<std::int64_t>(std::ceil(s.bandwidth / grid.cell));
   for (std::size_t c = 0; c < grid.centroid.size(); ++c) {
@@ -212,6 +215,14 @@ void merge_by_saddles(const CellGrid& grid, const Climbs& climbs, const MeanShif
       }
     }
   }
+  return saddles;
+}
+
+// Highest connections first, a pair merges when its saddle is at least min_saddle_ratio of the
+// lower of the two clusters' peaks (the merged cluster keeps the higher peak).
+void merge_by_saddles(const CellGrid& grid, const Climbs& climbs, const MeanShiftSettings& s,
+                      std::vector<std::int32_t>& root) {
+  const Saddles saddles = connection_saddles(grid, climbs, s, root);
   std::vector<std::pair<double, std::uint64_t>> order;
   for (const auto& [key, saddle] : saddles) order.emplace_back(saddle, key);
   std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first != y.first ? x.first > y.first : x.second < y.second; });

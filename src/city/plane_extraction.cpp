@@ -143,6 +143,39 @@ void remove_inliers(const std::vector<std::uint32_t>& inliers, std::vector<char>
   pool.erase(std::remove_if(pool.begin(), pool.end(), [&](std::uint32_t i) { return removed[i] != 0; }), pool.end());
 }
 
+/// The state of one extraction: the points, their KD-tree, what remains.
+struct Search {
+  const WorkSet& set;
+  const KdTree& tree;
+  const PlaneExtractionSettings& settings;
+  const Eigen::Vector3d& viewpoint;
+  std::vector<std::uint32_t> pool;  ///< Remaining points, ascending.
+  std::vector<char> removed;
+  std::vector<std::uint32_t> neighbours;
+  std::vector<std::uint32_t> inliers;
+};
+
+// One try of Table III from @p seed; true when it found a plane (added to @p result).
+bool try_plane(Search& s, std::uint32_t seed, PlaneExtractionResult& result) {
+  // (i) the seed and its neighbours.
+  seed_neighbourhood(s.tree, s.set, s.removed, seed, s.settings.num_neighbors, s.neighbours);
+  if (s.neighbours.size() < std::max<std::size_t>(3, static_cast<std::size_t>(s.settings.num_neighbors) / 2)) {
+    return false;
+  }
+  // (ii) the model plane of the neighbourhood (Eq. 3), if it is a plane at all.
+  const PlaneFit seed_fit = fit_plane(s.set.points, s.neighbours);
+  if (seed_fit.sigma_min > s.settings.max_seed_rms || seed_fit.sigma_mid < 3.0 * seed_fit.sigma_min) return false;
+  // (iii) its inliers among the remaining points; accept when more than N.
+  collect_inliers(s.set, s.pool, seed_fit, s.settings.inlier_distance, s.inliers);
+  if (s.inliers.size() <= s.settings.min_inliers) return false;
+  // (iv)-(vi) the final model from the inliers; (vii) remove them.
+  const PlaneFit fit = refine_plane(s.set, s.pool, seed_fit, s.settings, s.inliers);
+  if (s.inliers.size() <= s.settings.min_inliers) return false;
+  result.planes.push_back(make_plane(s.set, fit, s.inliers, s.viewpoint));
+  remove_inliers(s.inliers, s.removed, s.pool);
+  return true;
+}
+
 void require(bool ok, const std::string& what) {
   if (!ok) throw InvalidArgument("PlaneExtractionSettings: " + what);
 }
@@ -173,37 +206,24 @@ PlaneExtractionResult extract_planes(const std::vector<Eigen::Vector3f>& points,
   }
   const PointsAdaptor adaptor{set.points};
   const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  std::vector<std::uint32_t> pool(set.points.size());
-  for (std::size_t i = 0; i < pool.size(); ++i) pool[i] = static_cast<std::uint32_t>(i);
-  std::vector<char> removed(set.points.size(), 0);
+  Search search{set, tree, settings, viewpoint, {}, std::vector<char>(set.points.size(), 0), {}, {}};
+  search.pool.resize(set.points.size());
+  for (std::size_t i = 0; i < search.pool.size(); ++i) search.pool[i] = static_cast<std::uint32_t>(i);
   std::mt19937_64 rng(settings.seed);
-  std::vector<std::uint32_t> neighbours;
-  std::vector<std::uint32_t> inliers;
   int failures = 0;
   // Table III: "Do ... until (C < M)", with a bound on failed tries in a row.
-  while (pool.size() >= std::max<std::size_t>(settings.min_remaining, 3) &&
+  while (search.pool.size() >= std::max<std::size_t>(settings.min_remaining, 3) &&
          failures < settings.max_consecutive_failures) {
     ++result.tries;
-    ++failures;
-    ++result.failed_tries;
-    // (i) a random remaining point and its neighbours.
-    const std::uint32_t seed = pool[static_cast<std::size_t>(rng() % pool.size())];
-    seed_neighbourhood(tree, set, removed, seed, settings.num_neighbors, neighbours);
-    if (neighbours.size() < std::max<std::size_t>(3, static_cast<std::size_t>(settings.num_neighbors) / 2)) continue;
-    // (ii) the model plane of the neighbourhood (Eq. 3), if it is a plane at all.
-    const PlaneFit seed_fit = fit_plane(set.points, neighbours);
-    if (seed_fit.sigma_min > settings.max_seed_rms || seed_fit.sigma_mid < 3.0 * seed_fit.sigma_min) continue;
-    // (iii) its inliers among the remaining points; accept when more than N.
-    collect_inliers(set, pool, seed_fit, settings.inlier_distance, inliers);
-    if (inliers.size() <= settings.min_inliers) continue;
-    // (iv)-(vi) the final model from the inliers; (vii) remove them.
-    const PlaneFit fit = refine_plane(set, pool, seed_fit, settings, inliers);
-    if (inliers.size() <= settings.min_inliers) continue;
-    result.planes.push_back(make_plane(set, fit, inliers, viewpoint));
-    remove_inliers(inliers, removed, pool);
-    failures = 0;
-    --result.failed_tries;
+    const std::uint32_t seed = search.pool[static_cast<std::size_t>(rng() % search.pool.size())];
+    if (try_plane(search, seed, result)) {
+      failures = 0;
+    } else {
+      ++failures;
+      ++result.failed_tries;
+    }
   }
+  const std::vector<std::uint32_t>& pool = search.pool;
   result.remaining.reserve(pool.size());
   for (const std::uint32_t i : pool) result.remaining.push_back(set.original[i]);
   return result;
