@@ -10,7 +10,7 @@
 /// segment.
 ///
 /// Acceleration (so that a scan's tens of thousands of plane points take milliseconds): the points
-/// are binned into a 2D grid of cells of bandwidth / 4 (flat kernel) or bandwidth / 2 (Gaussian);
+/// are binned into a 2D grid of cells of bandwidth / 3 (flat kernel) or bandwidth / 2 (Gaussian);
 /// each occupied cell is one seed, starting at its centroid, and every kernel sum runs over the
 /// cells near x, each cell weighted by its point count at its centroid. A climb that enters a cell
 /// already visited by a finished climb stops there and takes that climb's mode (the basin-of-
@@ -56,7 +56,7 @@ struct MeanShiftSettings {
   double convergence_fraction = 0.01;
   /// Most steps of one climb; >= 1.
   int max_iterations = 100;
-  /// Grid cells are bandwidth / 4 (flat) or / 2 (Gaussian), larger when the points' extent would
+  /// Grid cells are bandwidth / 3 (flat) or / 2 (Gaussian), larger when the points' extent would
   /// need more cells than this; >= 1.
   std::size_t max_cells = 4'000'000;
 

@@ -39,7 +39,7 @@ struct CellGrid {
   }
 };
 
-// Grid size: bandwidth / 4 (flat) or / 2 (Gaussian) cells, coarser when the extent needs too many.
+// Grid size: bandwidth / 3 (flat) or / 2 (Gaussian) cells, coarser when the extent needs too many.
 void size_grid(const std::vector<Eigen::Vector2d>& points, const MeanShiftSettings& s, CellGrid& grid) {
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
@@ -49,7 +49,7 @@ void size_grid(const std::vector<Eigen::Vector2d>& points, const MeanShiftSettin
     hi = hi.cwiseMax(p);
   }
   grid.min = lo;
-  grid.cell = s.bandwidth * (s.kernel == MeanShiftKernel::kFlat ? 0.25 : 0.5);
+  grid.cell = s.bandwidth * (s.kernel == MeanShiftKernel::kFlat ? 1.0 / 3.0 : 0.5);
   const Eigen::Vector2d extent = hi - lo;
   const double cells = (extent.x() / grid.cell + 1.0) * (extent.y() / grid.cell + 1.0);
   if (cells > static_cast<double>(s.max_cells)) grid.cell *= std::sqrt(cells / static_cast<double>(s.max_cells)) * 1.01;
