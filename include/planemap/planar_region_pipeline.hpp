@@ -57,6 +57,10 @@ class PlanarRegionPipeline {
   /// Adds one scan. The sensor origin for ray casting is T_map_cloud * cloud.sensor_pose.
   /// @note An empty cloud (or one filtered to nothing) leaves the map as it is and returns the
   ///       current regions.
+  /// @note The map holds float coordinates: every kept point and the sensor must lie within
+  ///       2^19 cells of the map origin (10.5 km at 2 cm), where a float still resolves 1/16 of a
+  ///       cell. Georeferenced scans (UTM) need a T_map_cloud that brings them near the map origin.
+  /// @throws InvalidArgument for an inconsistent cloud, or points beyond that range.
   [[nodiscard]] PlanarRegionResult update(const PointCloud& cloud, const Eigen::Isometry3d& T_map_cloud = Eigen::Isometry3d::Identity());
 
   [[nodiscard]] const OccupancyMap& map() const noexcept { return map_; }

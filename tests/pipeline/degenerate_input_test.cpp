@@ -1,0 +1,128 @@
+// Degenerate input through the whole planar-region pipeline (issue 9): each case ends in a clear
+// result or a clear error, never a crash, a hang or a region made of nothing.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "planemap/error.hpp"
+#include "planemap/planar_region_pipeline.hpp"
+
+namespace planemap {
+namespace {
+
+PointCloud unorganized(std::vector<Eigen::Vector3f> points, const Eigen::Vector3d& sensor = {0.5, 0.5, 1.5}) {
+  PointCloud cloud;
+  cloud.points = std::move(points);
+  cloud.set_unorganized();
+  cloud.sensor_pose.translation() = sensor;
+  return cloud;
+}
+
+// A 1 x 1 m horizontal square sampled every 5 mm at height z, with Gaussian noise sigma (0: exact).
+std::vector<Eigen::Vector3f> square(float z, float sigma, std::uint32_t seed = 1) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.0F, sigma > 0.0F ? sigma : 1.0F);
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 200; ++j) points.emplace_back(0.0025F + 0.005F * i, 0.0025F + 0.005F * j, z + (sigma > 0.0F ? noise(rng) : 0.0F));
+  return points;
+}
+
+void expect_no_regions(const PointCloud& cloud) {
+  PlanarRegionPipeline pipeline;
+  const PlanarRegionResult result = pipeline.update(cloud);
+  EXPECT_TRUE(result.document.regions.empty());
+  EXPECT_EQ(result.labels, std::vector<std::int32_t>(cloud.size(), -1));
+}
+
+TEST(DegenerateInput, OnePointGivesNoRegion) { expect_no_regions(unorganized({{0.1F, 0.2F, 0.0F}})); }
+
+TEST(DegenerateInput, IdenticalPointsGiveNoRegion) {
+  expect_no_regions(unorganized(std::vector<Eigen::Vector3f>(5000, Eigen::Vector3f(0.3F, 0.3F, 0.0F))));
+  expect_no_regions(unorganized(std::vector<Eigen::Vector3f>(10, Eigen::Vector3f(0.3F, 0.3F, 0.0F))));  // Open3D's crash case
+}
+
+TEST(DegenerateInput, CollinearPointsGiveNoRegion) {
+  std::vector<Eigen::Vector3f> line;
+  for (int i = 0; i < 4000; ++i) line.emplace_back(0.0005F * i, 0.25F, 0.0F);  // 2 m, a point every 0.5 mm
+  expect_no_regions(unorganized(line));
+}
+
+TEST(DegenerateInput, NoiselessPlaneIsOneExactRegion) {
+  PlanarRegionPipeline pipeline;
+  const PlanarRegionResult result = pipeline.update(unorganized(square(0.25F, 0.0F)));
+  ASSERT_EQ(result.document.regions.size(), 1U);
+  const PlanarRegion& region = result.document.regions.front();
+  EXPECT_NEAR(region.normal.z(), 1.0, 1e-9);
+  EXPECT_NEAR(region.offset, 0.25, 1e-6);
+  EXPECT_NEAR(region.area, 1.0, 0.1);
+  EXPECT_LE(region.area, 1.0);  // an inner approximation of the observed square
+}
+
+TEST(DegenerateInput, NaNAndInfinitePointsAreIgnored) {
+  std::vector<Eigen::Vector3f> points = square(0.0F, 0.002F);
+  PlanarRegionPipeline clean_pipeline;
+  const PlanarRegionResult clean = clean_pipeline.update(unorganized(points));
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<std::size_t> broken;
+  for (std::size_t i = 0; i < points.size(); i += 37) {
+    points[i] = (i % 3 == 0) ? Eigen::Vector3f(std::nanf(""), 0.0F, 0.0F) : Eigen::Vector3f(0.1F, i % 2 ? inf : -inf, 0.0F);
+    broken.push_back(i);
+  }
+  PlanarRegionPipeline pipeline;
+  const PlanarRegionResult result = pipeline.update(unorganized(points));
+  ASSERT_EQ(result.document.regions.size(), clean.document.regions.size());
+  ASSERT_EQ(result.document.regions.size(), 1U);
+  EXPECT_NEAR(result.document.regions[0].area, clean.document.regions[0].area, 0.02);
+  for (const std::size_t i : broken) EXPECT_EQ(result.labels[i], -1) << "point " << i;
+}
+
+// UTM-sized coordinates: a scan whose origin is 5,000 km from the map origin. Given a T_map_cloud
+// that brings it near the map origin, it gives the same regions as the scan stored locally; given
+// none, the pipeline refuses it with a message that says what to do (float map coordinates would
+// lose the centimetres there).
+TEST(DegenerateInput, UtmCoordinatesNeedAMapFrameNearTheScan) {
+  const Eigen::Vector3d utm(512345.0, 5412345.0, 312.0);
+  PointCloud local = unorganized(square(0.0F, 0.002F));
+  PointCloud far = local;
+  far.origin = utm;
+  PlanarRegionPipeline local_pipeline, far_pipeline;
+  const PlanarRegionResult expected = local_pipeline.update(local);
+  const PlanarRegionResult shifted = far_pipeline.update(far, Eigen::Isometry3d(Eigen::Translation3d(-utm)));
+  ASSERT_EQ(shifted.document.regions.size(), expected.document.regions.size());
+  EXPECT_EQ(shifted.labels, expected.labels);
+  EXPECT_NEAR(shifted.document.regions[0].offset, expected.document.regions[0].offset, 1e-6);
+
+  PlanarRegionPipeline refusing;
+  try {
+    (void)refusing.update(far);
+    FAIL() << "a scan 5,000 km from the map origin was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("T_map_cloud"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DegenerateInput, AbsurdParametersAreRejectedByName) {
+  const auto rejects = [](auto&& change, const std::string& name) {
+    PlanarRegionConfig config;
+    change(config);
+    try {
+      PlanarRegionPipeline pipeline(config);
+      ADD_FAILURE() << name << " was accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  rejects([](PlanarRegionConfig& c) { c.map.resolution = -0.02; }, "resolution");
+  rejects([](PlanarRegionConfig& c) { c.map.resolution = std::nan(""); }, "resolution");
+  rejects([](PlanarRegionConfig& c) { c.hull.alpha_radius = 0.0; }, "alpha_radius");
+  rejects([](PlanarRegionConfig& c) { c.growing.max_plane_distance = std::nan(""); }, "max_plane_distance");
+  rejects([](PlanarRegionConfig& c) { c.growing.min_region_nodes = 0; }, "min_region_nodes");
+  rejects([](PlanarRegionConfig& c) { c.map.max_range = -1.0; }, "max_range");
+}
+
+}  // namespace
+}  // namespace planemap
