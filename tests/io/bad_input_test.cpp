@@ -41,15 +41,7 @@ using test::PcdHeaderText;
   }
 }
 
-class BadInput : public ::testing::Test {
- protected:
-  std::filesystem::path write(const std::string& name, const std::string& bytes) {
-    const auto file = dir_ / name;
-    test::write_file(file, bytes);
-    return file;
-  }
-  test::ScratchDir dir_;
-};
+using BadInput = test::FileTest;
 
 // ---- any format ----
 

@@ -17,15 +17,7 @@ namespace {
 using test::float_bytes;
 using test::PcdHeaderText;
 
-class Formats : public ::testing::Test {
- protected:
-  std::filesystem::path write(const std::string& name, const std::string& bytes) {
-    const auto file = dir_ / name;
-    test::write_file(file, bytes);
-    return file;
-  }
-  test::ScratchDir dir_;
-};
+using Formats = test::FileTest;
 
 TEST(FormatFromExtension, KnownExtensionsAnyCase) {
   EXPECT_EQ(format_from_extension("a/b.pcd"), CloudFormat::kPcd);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "planemap/point_cloud.hpp"
+#include "test_data.hpp"
 
 namespace planemap::test {
 
@@ -42,6 +43,17 @@ void expect_same_cloud(const PointCloud& a, const PointCloud& b, const Kept& kep
 [[nodiscard]] const ExtraField* find_extra(const PointCloud& cloud, const std::string& name);
 
 void write_file(const std::filesystem::path& file, const std::string& bytes);
+
+/// Fixture of the reader tests: a scratch directory, and write() to put a file of given bytes in it.
+class FileTest : public ::testing::Test {
+ protected:
+  std::filesystem::path write(const std::string& name, const std::string& bytes) {
+    const auto file = dir_ / name;
+    write_file(file, bytes);
+    return file;
+  }
+  ScratchDir dir_;
+};
 [[nodiscard]] std::string read_file(const std::filesystem::path& file);
 
 /// The bytes of a value, little endian, for building binary files in tests.

@@ -87,15 +87,7 @@ std::string make_las(const LasSpec& s) {
   return h;
 }
 
-class Las : public ::testing::Test {
- protected:
-  std::filesystem::path write(const std::string& name, const std::string& bytes) {
-    const auto file = dir_ / name;
-    test::write_file(file, bytes);
-    return file;
-  }
-  test::ScratchDir dir_;
-};
+using Las = test::FileTest;
 
 std::uint16_t u16_at(const ExtraField& f, std::size_t i) {
   std::uint16_t v = 0;
