@@ -3,6 +3,7 @@
 // A block is 16 cm at 2 cm cells; a ray crosses one every ~5 cells, so the hash is probed rarely
 // and the per-cell work is an array access and a bit in a mask.
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstdint>
@@ -81,13 +82,54 @@ inline Eigen::Vector3i key_of(const Eigen::Vector3i& block, int cell) noexcept {
                          (block.z() << kBlockBits) | (cell >> (2 * kBlockBits)));
 }
 
+/// Log-odds of a block's known cells. A scan updates a cell at most once, so the cells of free space
+/// that the same rays crossed all hold the same value (l_miss after one scan, the clamp after a few):
+/// such a block keeps one float instead of an array of 512 (2 KiB), which is most of a block. The
+/// array appears when a known cell takes a different value, and goes again when they agree.
+class CellValues {
+ public:
+  [[nodiscard]] float get(int cell) const noexcept { return values_ ? values_[static_cast<std::size_t>(cell)] : uniform_; }
+  /// Stores @p value in @p cell; @p only_known: no other cell of the block is known.
+  void set(int cell, float value, bool only_known) {
+    if (!values_) {
+      if (only_known || value == uniform_) {
+        uniform_ = value;
+        return;
+      }
+      values_ = std::make_unique<float[]>(kBlockCells);
+      std::fill(values_.get(), values_.get() + kBlockCells, uniform_);
+    }
+    values_[static_cast<std::size_t>(cell)] = value;
+  }
+  /// Drops the array when every cell of @p known holds the same value.
+  void compact(const Mask& known) {
+    if (!values_) return;
+    bool first = true, same = true;
+    float value = 0.0F;
+    for_each_bit(known, [&](int cell) {
+      const float v = values_[static_cast<std::size_t>(cell)];
+      if (first) value = v, first = false;
+      same = same && v == value;
+    });
+    if (!same) return;
+    uniform_ = value;
+    values_.reset();
+  }
+  [[nodiscard]] std::size_t heap_bytes() const noexcept { return values_ ? kBlockCells * sizeof(float) : 0U; }
+
+ private:
+  float uniform_ = 0.0F;
+  std::unique_ptr<float[]> values_;
+};
+
 struct Block {
   Eigen::Vector3i coord = Eigen::Vector3i::Zero();  // block index
   std::uint32_t index = kNone;                       // position in BlockTable::blocks
   // the six face neighbours (-x, +x, -y, +y, -z, +z), linked when a ray first steps across: a ray
   // leaving a block then costs one load instead of a hash probe
   std::array<Block*, 6> neighbor{};
-  std::array<float, kBlockCells> log_odds{};        // valid where `known`
+  CellValues log_odds;                               // valid where `known`
+  bool any_known = false;                            // some bit of `known` is set
   Mask known{};
   Mask occupied{};
   // scratch of the scan being inserted (cleared when applied)

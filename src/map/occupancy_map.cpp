@@ -253,14 +253,19 @@ void cast_rays(MapStorage& s, std::span<const Eigen::Vector3f> points, const Eig
 
 // One clamped log-odds update of a cell (Eq. 1); keeps the occupied mask and the counters current.
 void update_cell(MapStorage& s, Block& block, int cell, float delta) {
-  float& value = block.log_odds[static_cast<std::size_t>(cell)];
-  if (!map_internal::test_bit(block.known, cell)) {
-    value = 0.0F;  // prior P(n) = 0.5
+  float value = 0.0F;  // prior P(n) = 0.5
+  bool only_known = false;
+  if (map_internal::test_bit(block.known, cell)) {
+    value = block.log_odds.get(cell);
+  } else {
+    only_known = !block.any_known;
+    block.any_known = true;
     map_internal::set_bit(block.known, cell);
     ++s.num_known;
   }
   const bool was_occupied = map_internal::test_bit(block.occupied, cell);
   value = std::clamp(value + delta, s.l_min, s.l_max);
+  block.log_odds.set(cell, value, only_known);
   const bool occupied = value >= s.l_threshold;
   if (occupied == was_occupied) return;
   if (occupied) {
@@ -286,6 +291,7 @@ void apply_block(MapStorage& s, Block& block, InsertStats& stats) {
     // a node that is no longer occupied forgets its points (a removed object leaves no stale surface)
     if (!map_internal::test_bit(block.occupied, cell)) release_surface(s, block, cell);
   });
+  block.log_odds.compact(block.known);
   stats.hit_cells += static_cast<std::size_t>(map_internal::count_bits(block.scan_hit));
   stats.free_cells += static_cast<std::size_t>(map_internal::count_bits(free));
   block.scan_hit = Mask{};
@@ -361,7 +367,7 @@ std::optional<float> OccupancyMap::log_odds(const Eigen::Vector3i& key) const no
   const Block* block = find_block(storage_->table, key);
   const int cell = map_internal::cell_of(key);
   if (block == nullptr || !map_internal::test_bit(block->known, cell)) return std::nullopt;
-  return block->log_odds[static_cast<std::size_t>(cell)];
+  return block->log_odds.get(cell);
 }
 
 std::optional<double> OccupancyMap::probability(const Eigen::Vector3i& key) const noexcept {
@@ -377,7 +383,7 @@ MapNode make_node(const MapStorage& s, const Block& block, int cell, const Eigen
   MapNode node;
   node.key = key;
   node.center = (key.cast<double>().array() + 0.5) * s.config.resolution;  // as cell_center()
-  node.log_odds = block.log_odds[static_cast<std::size_t>(cell)];
+  node.log_odds = block.log_odds.get(cell);
   node.probability = log_odds_to_probability(node.log_odds);
   node.occupied = map_internal::test_bit(block.occupied, cell);
   const Surface* surface = find_surface(s.surfaces, block, cell);
@@ -404,7 +410,7 @@ std::optional<MapNode> OccupancyMap::node(const Eigen::Vector3i& key) const {
 void OccupancyMap::for_each_cell(const std::function<void(const Eigen::Vector3i&, float)>& f) const {
   for (const auto& block : storage_->table.blocks) {
     map_internal::for_each_bit(block->known, [&](int cell) {
-      f(map_internal::key_of(block->coord, cell), block->log_odds[static_cast<std::size_t>(cell)]);
+      f(map_internal::key_of(block->coord, cell), block->log_odds.get(cell));
     });
   }
 }
@@ -412,7 +418,7 @@ void OccupancyMap::for_each_cell(const std::function<void(const Eigen::Vector3i&
 void OccupancyMap::for_each_occupied(const std::function<void(const Eigen::Vector3i&, float)>& f) const {
   for (const auto& block : storage_->table.blocks) {
     map_internal::for_each_bit(block->occupied, [&](int cell) {
-      f(map_internal::key_of(block->coord, cell), block->log_odds[static_cast<std::size_t>(cell)]);
+      f(map_internal::key_of(block->coord, cell), block->log_odds.get(cell));
     });
   }
 }
@@ -445,7 +451,9 @@ std::size_t OccupancyMap::block_bytes() noexcept { return sizeof(Block); }
 std::size_t OccupancyMap::memory_usage_bytes() const noexcept {
   const MapStorage& s = *storage_;
   std::size_t bytes = s.table.table_bytes();
-  for (const Block* block : s.table.blocks) bytes += block->surface_ids.capacity() * sizeof(std::uint32_t);
+  for (const Block* block : s.table.blocks) {
+    bytes += block->surface_ids.capacity() * sizeof(std::uint32_t) + block->log_odds.heap_bytes();
+  }
   bytes += s.surfaces.bytes();
   return bytes;
 }

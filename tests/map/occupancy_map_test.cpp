@@ -396,3 +396,30 @@ TEST(OccupancyMap, ExportRoundTripsThroughLibOctomap) {
 
 }  // namespace
 }  // namespace planemap
+
+namespace planemap {
+namespace {
+
+// Free space that one scan crossed holds one log-odds value per block (each cell updated once by the
+// scan), so a block costs well under the 2 KiB its 512 floats would; the values stay exact.
+TEST(OccupancyMap, FreeSpaceBlocksKeepOneValue) {
+  OccupancyMapConfig config;
+  config.resolution = 0.05;
+  config.max_range = 30.0;
+  OccupancyMap map(config);
+  std::vector<Eigen::Vector3f> points;  // rays 20 m long: most of their blocks lie far from the hits
+  for (int i = 0; i < 200; ++i) {
+    const double azimuth = 2.0 * 3.14159265358979 * i / 200.0;
+    for (int k = -2; k <= 2; ++k) points.emplace_back(20.0 * std::cos(azimuth), 20.0 * std::sin(azimuth), 1.0 * k);
+  }
+  (void)map.insert(points, Eigen::Vector3f(0.01F, 0.02F, 0.03F));
+  ASSERT_GT(map.num_blocks(), 100U);
+  EXPECT_LT(static_cast<double>(map.memory_usage_bytes()) / static_cast<double>(map.num_blocks()), 1024.0);
+  EXPECT_EQ(*map.log_odds(map.key_at({1.0, 0.0, 0.0})), probability_to_log_odds(0.4));
+  EXPECT_EQ(*map.log_odds(map.key_at({2.5, 0.0, 0.0})), probability_to_log_odds(0.4));
+  EXPECT_EQ(*map.log_odds(map.key_at({20.0, 0.0, 0.0})), probability_to_log_odds(0.7));
+  EXPECT_EQ(map.state(map.key_at({0.0, 0.0, 3.0})), CellState::kUnknown);
+}
+
+}  // namespace
+}  // namespace planemap
