@@ -75,9 +75,11 @@ class KeyNumbering {
 };
 
 // From a cell key to a node index: the neighbour searches do ~100 lookups per node, so this is the
-// hot loop of region growing. Two levels, like the map: a table of 8^3-cell bricks (small enough to
+// hot loop of region growing. Two levels, like the map: a table of 4^3-cell bricks (small enough to
 // stay in cache), then the brick's dense array of node indices, so that the neighbours of a node
-// are a few cache lines away from each other instead of anywhere in one big hash table.
+// are a few cache lines away from each other instead of anywhere in one big hash table. 4^3 rather
+// than 8^3: the far, sparse surfaces fill few cells of a brick, and the 8^3 arrays of a 120k scan took
+// 35 MB (4^3: a sixth of the memory of a whole `planemap regions` run less, 3.5 % more instructions).
 class KeyIndex {
  public:
   explicit KeyIndex(const std::vector<SurfaceNode>& nodes) {
@@ -111,7 +113,7 @@ class KeyIndex {
     for (const auto& offset : offsets) {
       const int x = lx + offset.x(), y = ly + offset.y(), z = lz + offset.z();
       std::int32_t node;
-      if (((x | y | z) & ~kMask) == 0) {  // all three within [0, 8): same brick
+      if (((x | y | z) & ~kMask) == 0) {  // all three inside the brick
         node = cells == nullptr ? -1 : cells[x | (y << kBrickShift) | (z << (2 * kBrickShift))];
       } else {
         node = find(key + offset);
@@ -142,7 +144,7 @@ class KeyIndex {
   }
 
  private:
-  static constexpr int kBrickShift = 3;
+  static constexpr int kBrickShift = 2;
   static constexpr std::size_t kBrickCells = std::size_t{1} << (3 * kBrickShift);
   static Eigen::Vector3i brick_of(const Eigen::Vector3i& key) {
     return {key.x() >> kBrickShift, key.y() >> kBrickShift, key.z() >> kBrickShift};
