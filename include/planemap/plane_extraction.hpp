@@ -92,7 +92,5 @@ struct PlaneExtractionResult {
 [[nodiscard]] PlaneExtractionResult extract_planes(const PointCloud& cloud, const std::vector<std::size_t>& indices,
                                                    const PlaneExtractionSettings& settings = {});
 
-/// All finite points of a cloud, as indices for extract_planes().
-[[nodiscard]] std::vector<std::size_t> finite_indices(const PointCloud& cloud);
 
 }  // namespace planemap

@@ -91,4 +91,7 @@ struct Bounds {
 };
 [[nodiscard]] Bounds compute_bounds(const PointCloud& cloud) noexcept;
 
+/// Indices of the points whose three coordinates are finite (no NaN, no infinity), in order.
+[[nodiscard]] std::vector<std::size_t> finite_indices(const PointCloud& cloud);
+
 }  // namespace planemap

@@ -38,6 +38,15 @@ std::size_t PointCloud::count_finite() const noexcept {
   return n;
 }
 
+std::vector<std::size_t> finite_indices(const PointCloud& cloud) {
+  std::vector<std::size_t> indices;
+  indices.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (cloud.points[i].allFinite()) indices.push_back(i);
+  }
+  return indices;
+}
+
 void PointCloud::set_unorganized() noexcept {
   width = static_cast<std::uint32_t>(points.size());
   height = 1;
