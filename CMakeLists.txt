@@ -49,6 +49,10 @@ if(PLANEMAP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+if(PLANEMAP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(PLANEMAP_BUILD_EXAMPLES AND TARGET planemap::sim AND TARGET planemap::io)
   add_subdirectory(examples)
 endif()

@@ -1,0 +1,53 @@
+"""planemap: planar regions, ground and maps from 3D point clouds, with numpy in and out.
+
+A thin typed layer over planemap's C++ library (the private extension ``planemap._planemap``).
+
+Main entry points
+-----------------
+read_cloud, write_cloud, Cloud
+    Point cloud files (PCD, PLY, KITTI .bin, XYZ, LAS) and numpy arrays.
+simulate
+    Simulated LIDAR / depth-camera scans of scenes with ground truth.
+RegionPipeline, RegionConfig
+    Planar regions (concave boundaries + convex polygons) for legged locomotion, incremental.
+segment_ground, GroundSettings
+    Ground points of a LIDAR scan.
+from_open3d, to_open3d
+    Open3D interop (when Open3D is importable).
+
+Errors: bad parameters and bad data raise ``ValueError`` (malformed input data raises
+:class:`InputError`, a ``ValueError`` subclass) with the C++ message; files that cannot be opened
+raise ``OSError`` (``FileNotFoundError`` when missing).
+"""
+
+from ._planemap import InputError
+from .cloud import Cloud, read_cloud, write_cloud
+from .ground import GroundCell, GroundResult, GroundSettings, RingRecoverySettings, segment_ground
+from .interop import from_open3d, to_open3d
+from .regions import (
+    BoxFilterConfig,
+    ConcaveHullSettings,
+    ConvexDecompositionSettings,
+    FlyingPointFilterConfig,
+    OccupancyMapConfig,
+    Region,
+    RegionConfig,
+    RegionGrowingConfig,
+    RegionPipeline,
+    RegionResult,
+)
+from .simulation import SCENES, SENSORS, Face, Scan, Simulation, simulate
+
+InputError.__module__ = "planemap"
+InputError.__doc__ = ("Unusable input data (truncated or malformed file, NaN where not allowed, empty cloud); "
+                      "a ValueError whose message names the file and what is wrong.")
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BoxFilterConfig", "Cloud", "ConcaveHullSettings", "ConvexDecompositionSettings", "Face",
+    "FlyingPointFilterConfig", "GroundCell", "GroundResult", "GroundSettings", "InputError",
+    "OccupancyMapConfig", "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline",
+    "RegionResult", "RingRecoverySettings", "SCENES", "SENSORS", "Scan", "Simulation", "from_open3d",
+    "read_cloud", "segment_ground", "simulate", "to_open3d", "write_cloud",
+]

@@ -1,0 +1,26 @@
+#pragma once
+// The C++ settings structs as nested Python dicts (the dataclasses in python/planemap/ are built
+// from and checked against these), and back.
+
+#include <pybind11/pybind11.h>
+
+#include "planemap/ground_segmentation.hpp"
+#include "planemap/planar_region_pipeline.hpp"
+
+namespace planemap::python {
+
+namespace py = pybind11;
+
+/// Every user-facing member of @p config, nested like the C++ struct (box, flying_points, map,
+/// growing, hull, decomposition). Vectors are 3-tuples, enums their names.
+[[nodiscard]] py::dict region_config_to_dict(const PlanarRegionConfig& config);
+/// The defaults with the keys of @p values applied, then validated.
+/// @throws py::value_error for an unknown key or a value of the wrong type (naming "section.key");
+///         planemap::InvalidArgument from validate() for an out-of-range value.
+[[nodiscard]] PlanarRegionConfig region_config_from_dict(const py::dict& values);
+
+[[nodiscard]] py::dict ground_settings_to_dict(const GroundSegmentationSettings& settings);
+/// @throws py::value_error for an unknown key or a wrong type.
+[[nodiscard]] GroundSegmentationSettings ground_settings_from_dict(const py::dict& values);
+
+}  // namespace planemap::python
