@@ -45,6 +45,10 @@ if(PLANEMAP_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python PROPERTIES TIMEOUT 600 LABELS python
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PLANEMAP_SHARED_DATA_DIR=${PROJECT_SOURCE_DIR}/../shared/data")
+  add_test(NAME python_install
+           COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR} -DPYTHON=${Python3_EXECUTABLE}
+                   -DINSTALL_DIR=${PLANEMAP_PYTHON_INSTALL_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+  set_tests_properties(python_install PROPERTIES TIMEOUT 300 LABELS python)
   if(TARGET planemap)  # the CLI the results are compared with
     set_property(TEST python APPEND PROPERTY ENVIRONMENT "PLANEMAP_CLI=$<TARGET_FILE:planemap>")
   endif()

@@ -211,6 +211,8 @@ def segment_ground(
         Bad settings (the message names the setting), wrong shape / dtype, an empty cloud, or a
         method that needs rings on a cloud whose rings cannot be recovered.
     """
+    if settings is not None and not isinstance(settings, GroundSettings):
+        raise TypeError(f"settings: expected a planemap.GroundSettings, got {type(settings).__name__}")
     settings = settings if settings is not None else GroundSettings()
     raw = _planemap.segment_ground(native_or_array(points), settings.to_dict(), sensor_pose, rings)
     cells = [GroundCell(**c) for c in raw["cells"]]

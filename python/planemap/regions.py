@@ -3,6 +3,7 @@ alpha-shape concave hulls -> convex polygons, updated scan after scan."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -349,7 +350,9 @@ class RegionPipeline:
     """
 
     def __init__(self, config: Optional[RegionConfig] = None) -> None:
-        self._config = dataclasses.replace(config) if config is not None else RegionConfig()
+        if config is not None and not isinstance(config, RegionConfig):
+            raise TypeError(f"config: expected a planemap.RegionConfig, got {type(config).__name__}")
+        self._config = copy.deepcopy(config) if config is not None else RegionConfig()
         self._native = _planemap.RegionPipeline(self._config.to_dict())
 
     @property

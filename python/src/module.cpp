@@ -25,12 +25,17 @@ using namespace planemap::python;  // NOLINT(google-build-using-namespace)
 
 namespace {
 
-// A numpy view of a cloud's vector, alive as long as the Python cloud object.
+// A read-only numpy view of a cloud's data; it keeps the Python cloud object alive.
+py::array read_only(py::array view) {
+  view.attr("flags").attr("writeable") = false;
+  return view;
+}
+
 template <typename T>
 py::object optional_view(std::vector<T>& values, const py::object& owner) {
   if (values.empty()) return py::none();
-  return py::array_t<T>({static_cast<py::ssize_t>(values.size())}, {static_cast<py::ssize_t>(sizeof(T))},
-                        values.data(), owner);
+  return read_only(py::array_t<T>({static_cast<py::ssize_t>(values.size())}, {static_cast<py::ssize_t>(sizeof(T))},
+                                  values.data(), owner));
 }
 
 // Points of a cloud in world coordinates (origin added), float64 (N, 3).
@@ -119,10 +124,10 @@ PYBIND11_MODULE(_planemap, m) {
                              [](py::object self) -> py::object {
                                auto& c = self.cast<PointCloud&>();
                                static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
-                               return py::array_t<float>({static_cast<py::ssize_t>(c.size()), py::ssize_t{3}},
-                                                         {static_cast<py::ssize_t>(sizeof(Eigen::Vector3f)),
-                                                          static_cast<py::ssize_t>(sizeof(float))},
-                                                         c.points.empty() ? nullptr : c.points.front().data(), self);
+                               return read_only(py::array_t<float>(
+                                   {static_cast<py::ssize_t>(c.size()), py::ssize_t{3}},
+                                   {static_cast<py::ssize_t>(sizeof(Eigen::Vector3f)), static_cast<py::ssize_t>(sizeof(float))},
+                                   c.points.empty() ? nullptr : c.points.front().data(), self));
                              })
       .def_property_readonly("origin", [](const PointCloud& c) { return vector_to_array(c.origin); })
       .def_property_readonly("sensor_pose",
@@ -310,11 +315,7 @@ PYBIND11_MODULE(_planemap, m) {
         }
         py::dict out;
         out["mask"] = mask;
-        out["method"] = ground_settings_to_dict([&] {
-                          GroundSegmentationSettings t;
-                          t.method = g.method;
-                          return t;
-                        }())["method"];
+        out["method"] = ground_method_name(g.method);
         out["cells"] = cells;
         if (g.ring_fit.valid) {
           out["ring_plane"] = py::make_tuple(vector_to_array(g.ring_fit.plane.normal), g.ring_fit.plane.offset);

@@ -20,15 +20,6 @@ NormalMode normal_mode_parse(const std::string& name, const std::string& where) 
   throw py::value_error(where + ": unknown normal mode '" + name + "' (ransac | pca)");
 }
 
-std::string ground_method_name(GroundMethod method) {
-  switch (method) {
-    case GroundMethod::kAuto: return "auto";
-    case GroundMethod::kPiecewise: return "piecewise";
-    case GroundMethod::kRingPlane: return "ring_plane";
-    case GroundMethod::kGrid: return "grid";
-  }
-  return "auto";
-}
 GroundMethod ground_method_parse(const std::string& name, const std::string& where) {
   for (const GroundMethod m : {GroundMethod::kAuto, GroundMethod::kPiecewise, GroundMethod::kRingPlane, GroundMethod::kGrid})
     if (ground_method_name(m) == name) return m;
@@ -261,6 +252,15 @@ Config from_dict(const py::dict& values) {
 
 }  // namespace
 
+std::string ground_method_name(GroundMethod method) {
+  switch (method) {
+    case GroundMethod::kAuto: return "auto";
+    case GroundMethod::kPiecewise: return "piecewise";
+    case GroundMethod::kRingPlane: return "ring_plane";
+    case GroundMethod::kGrid: return "grid";
+  }
+  return "auto";
+}
 py::dict region_config_to_dict(const PlanarRegionConfig& config) { return to_dict(config); }
 
 PlanarRegionConfig region_config_from_dict(const py::dict& values) {

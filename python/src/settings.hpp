@@ -4,6 +4,8 @@
 
 #include <pybind11/pybind11.h>
 
+#include <string>
+
 #include "planemap/ground_segmentation.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 
@@ -18,6 +20,9 @@ namespace py = pybind11;
 /// @throws py::value_error for an unknown key or a value of the wrong type (naming "section.key");
 ///         planemap::InvalidArgument from validate() for an out-of-range value.
 [[nodiscard]] PlanarRegionConfig region_config_from_dict(const py::dict& values);
+
+/// "auto", "piecewise", "ring_plane" or "grid".
+[[nodiscard]] std::string ground_method_name(GroundMethod method);
 
 [[nodiscard]] py::dict ground_settings_to_dict(const GroundSegmentationSettings& settings);
 /// @throws py::value_error for an unknown key or a wrong type.

@@ -75,3 +75,8 @@ def test_points_relative_is_a_view_without_copy(stairs):
     view = cloud.points_relative
     assert view.base is not None and not view.flags.owndata
     assert view.shape == (len(cloud), 3)
+    np.testing.assert_array_equal(view.astype(np.float64) + cloud.origin, cloud.points)
+    with pytest.raises(ValueError, match="read-only"):
+        view[0, 0] = 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        cloud.label[0] = 5

@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 import planemap
@@ -76,3 +77,17 @@ def test_help_is_useful():
     doc = planemap.RegionPipeline.__doc__ + planemap.RegionPipeline.update.__doc__
     for word in ("Parameters", "Returns", "Raises", "sensor_pose", "labels", "convex"):
         assert word in doc
+
+
+def test_config_of_the_wrong_type_is_type_error():
+    with pytest.raises(TypeError, match="expected a planemap.RegionConfig, got dict"):
+        planemap.RegionPipeline({"map": {"resolution": 0.02}})
+    with pytest.raises(TypeError, match="expected a planemap.GroundSettings, got RegionConfig"):
+        planemap.segment_ground(np.zeros((10, 3)), planemap.RegionConfig())
+
+
+def test_pipeline_keeps_its_own_copy_of_the_config():
+    config = planemap.RegionConfig()
+    pipeline = planemap.RegionPipeline(config)
+    config.map.resolution = 0.5
+    assert pipeline.config.map.resolution == 0.02
