@@ -12,6 +12,8 @@ RegionPipeline, RegionConfig
     Planar regions (concave boundaries + convex polygons) for legged locomotion, incremental.
 segment_ground, GroundSettings
     Ground points of a LIDAR scan.
+extract_planes, PlaneExtractionSettings
+    City planes: random plane extraction from the non-ground points of a scan.
 from_open3d, to_open3d
     Open3D interop (when Open3D is importable).
 
@@ -21,6 +23,7 @@ raise ``OSError`` (``FileNotFoundError`` when missing).
 """
 
 from ._planemap import InputError
+from .city import ExtractedPlane, PlaneExtractionResult, PlaneExtractionSettings, extract_planes
 from .cloud import Cloud, read_cloud, write_cloud
 from .ground import GroundCell, GroundResult, GroundSettings, RingRecoverySettings, segment_ground
 from .interop import from_open3d, to_open3d
@@ -45,9 +48,9 @@ InputError.__doc__ = ("Unusable input data (truncated or malformed file, NaN whe
 __version__ = "0.1.0"
 
 __all__ = [
-    "BoxFilterConfig", "Cloud", "ConcaveHullSettings", "ConvexDecompositionSettings", "Face",
+    "BoxFilterConfig", "Cloud", "ConcaveHullSettings", "ConvexDecompositionSettings", "ExtractedPlane", "Face",
     "FlyingPointFilterConfig", "GroundCell", "GroundResult", "GroundSettings", "InputError",
-    "OccupancyMapConfig", "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline",
+    "OccupancyMapConfig", "PlaneExtractionResult", "PlaneExtractionSettings", "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline",
     "RegionResult", "RingRecoverySettings", "SCENES", "SENSORS", "Scan", "Simulation", "from_open3d",
-    "read_cloud", "segment_ground", "simulate", "to_open3d", "write_cloud",
+    "extract_planes", "read_cloud", "segment_ground", "simulate", "to_open3d", "write_cloud",
 ]

@@ -16,6 +16,7 @@
 #include "planemap/ground_segmentation.hpp"
 #include "planemap/io.hpp"
 #include "planemap/planar_region_pipeline.hpp"
+#include "planemap/plane_extraction.hpp"
 #include "planemap/simulate.hpp"
 #include "settings.hpp"
 
@@ -275,6 +276,54 @@ PYBIND11_MODULE(_planemap, m) {
         return ms;
       },
       py::arg("cloud"), py::arg("config"), py::arg("repeats"));
+
+  m.def("default_plane_settings", [] { return plane_settings_to_dict(PlaneExtractionSettings{}); });
+  m.def(
+      "extract_planes",
+      [](const py::object& points, const py::dict& settings, const py::object& sensor_pose, const py::object& indices) {
+        const CloudArgument argument(points, sensor_pose, NanPolicy::kAllow);
+        const PointCloud& cloud = argument.cloud();
+        std::vector<std::size_t> selected;
+        if (indices.is_none()) {
+          selected = finite_indices(cloud);
+        } else {
+          const auto array = py::array_t<std::int64_t, py::array::forcecast>::ensure(indices);
+          if (!array || array.ndim() != 1) throw py::value_error("indices: expected a 1-D array of point indices");
+          selected.reserve(static_cast<std::size_t>(array.shape(0)));
+          for (py::ssize_t i = 0; i < array.shape(0); ++i) {
+            const std::int64_t index = array.at(i);
+            if (index < 0 || static_cast<std::size_t>(index) >= cloud.size()) {
+              throw py::value_error("indices: " + std::to_string(index) + " at position " + std::to_string(i) +
+                                    " is outside [0, " + std::to_string(cloud.size()) + ")");
+            }
+            selected.push_back(static_cast<std::size_t>(index));
+          }
+        }
+        const PlaneExtractionSettings s = plane_settings_from_dict(settings);
+        PlaneExtractionResult result;
+        {
+          py::gil_scoped_release release;
+          result = extract_planes(cloud, selected, s);
+        }
+        // Planes of the cloud's points are relative to its origin: back to world coordinates.
+        py::list planes;
+        for (ExtractedPlane& plane : result.planes) {
+          py::dict p;
+          p["normal"] = vector_to_array(plane.normal);
+          p["offset"] = plane.offset + plane.normal.dot(cloud.origin);
+          p["centroid"] = vector_to_array(plane.centroid + cloud.origin);
+          p["rms"] = plane.rms;
+          p["inliers"] = vector_to_numpy(std::move(plane.inliers));
+          planes.append(p);
+        }
+        py::dict out;
+        out["planes"] = planes;
+        out["remaining"] = vector_to_numpy(std::move(result.remaining));
+        out["tries"] = result.tries;
+        out["failed_tries"] = result.failed_tries;
+        return out;
+      },
+      py::arg("points"), py::arg("settings"), py::arg("sensor_pose") = py::none(), py::arg("indices") = py::none());
 
   m.def(
       "segment_ground",

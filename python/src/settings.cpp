@@ -233,6 +233,18 @@ void visit(V& v, GroundSegmentationSettings& c) {
   v.field("grid_ground_above_m", c.grid_ground_above_m);
 }
 
+template <typename V>
+void visit(V& v, PlaneExtractionSettings& c) {
+  v.field("num_neighbors", c.num_neighbors);
+  v.field("inlier_distance", c.inlier_distance);
+  v.field("min_inliers", c.min_inliers);
+  v.field("min_remaining", c.min_remaining);
+  v.field("max_consecutive_failures", c.max_consecutive_failures);
+  v.field("max_seed_rms", c.max_seed_rms);
+  v.field("refine_iterations", c.refine_iterations);
+  v.field("seed", c.seed);
+}
+
 template <typename Config>
 py::dict to_dict(Config config) {
   py::dict out;
@@ -273,6 +285,12 @@ py::dict ground_settings_to_dict(const GroundSegmentationSettings& settings) { r
 
 GroundSegmentationSettings ground_settings_from_dict(const py::dict& values) {
   return from_dict<GroundSegmentationSettings>(values);
+}
+
+py::dict plane_settings_to_dict(const PlaneExtractionSettings& settings) { return to_dict(settings); }
+
+PlaneExtractionSettings plane_settings_from_dict(const py::dict& values) {
+  return from_dict<PlaneExtractionSettings>(values);
 }
 
 }  // namespace planemap::python

@@ -8,6 +8,7 @@
 
 #include "planemap/ground_segmentation.hpp"
 #include "planemap/planar_region_pipeline.hpp"
+#include "planemap/plane_extraction.hpp"
 
 namespace planemap::python {
 
@@ -27,5 +28,9 @@ namespace py = pybind11;
 [[nodiscard]] py::dict ground_settings_to_dict(const GroundSegmentationSettings& settings);
 /// @throws py::value_error for an unknown key or a wrong type.
 [[nodiscard]] GroundSegmentationSettings ground_settings_from_dict(const py::dict& values);
+
+[[nodiscard]] py::dict plane_settings_to_dict(const PlaneExtractionSettings& settings);
+/// @throws py::value_error for an unknown key or a wrong type.
+[[nodiscard]] PlaneExtractionSettings plane_settings_from_dict(const py::dict& values);
 
 }  // namespace planemap::python
