@@ -82,44 +82,90 @@ inline Eigen::Vector3i key_of(const Eigen::Vector3i& block, int cell) noexcept {
                          (block.z() << kBlockBits) | (cell >> (2 * kBlockBits)));
 }
 
-/// Log-odds of a block's known cells. A scan updates a cell at most once, so the cells of free space
-/// that the same rays crossed all hold the same value (l_miss after one scan, the clamp after a few):
-/// such a block keeps one float instead of an array of 512 (2 KiB), which is most of a block. The
-/// array appears when a known cell takes a different value, and goes again when they agree.
+/// Log-odds of a block's known cells, stored in the smallest of three exact forms:
+/// - one value, when all known cells share it: a scan updates a cell at most once, so the free
+///   space that the same rays crossed holds l_miss after one scan and the clamp after a few;
+/// - a palette: a byte per cell indexing the few distinct values a block holds (sums of hits,
+///   misses and near misses, clamped), 512 B instead of 2 KiB;
+/// - 512 floats, only when a block holds more than 256 distinct values.
 class CellValues {
  public:
-  [[nodiscard]] float get(int cell) const noexcept { return values_ ? values_[static_cast<std::size_t>(cell)] : uniform_; }
+  [[nodiscard]] float get(int cell) const noexcept {
+    if (dense_) return dense_[static_cast<std::size_t>(cell)];
+    if (index_) return palette_[index_[static_cast<std::size_t>(cell)]];
+    return uniform_;
+  }
+
   /// Stores @p value in @p cell; @p only_known: no other cell of the block is known.
   void set(int cell, float value, bool only_known) {
-    if (!values_) {
+    const auto c = static_cast<std::size_t>(cell);
+    if (dense_) {
+      dense_[c] = value;
+      return;
+    }
+    if (!index_) {
       if (only_known || value == uniform_) {
         uniform_ = value;
         return;
       }
-      values_ = std::make_unique<float[]>(kBlockCells);
-      std::fill(values_.get(), values_.get() + kBlockCells, uniform_);
+      index_ = std::make_unique<std::uint8_t[]>(kBlockCells);  // zeros: every cell at palette entry 0
+      palette_.assign(1, uniform_);
     }
-    values_[static_cast<std::size_t>(cell)] = value;
+    const auto found = std::find(palette_.begin(), palette_.end(), value);
+    if (found != palette_.end()) {
+      index_[c] = static_cast<std::uint8_t>(found - palette_.begin());
+    } else if (palette_.size() < kMaxPalette) {
+      palette_.push_back(value);
+      index_[c] = static_cast<std::uint8_t>(palette_.size() - 1);
+    } else {
+      to_dense();
+      dense_[c] = value;
+    }
   }
-  /// Drops the array when every cell of @p known holds the same value.
+
+  /// After a scan: drops the palette entries no known cell uses any more, and the palette itself
+  /// when one value is left.
   void compact(const Mask& known) {
-    if (!values_) return;
-    bool first = true, same = true;
-    float value = 0.0F;
+    if (!index_) return;
+    std::array<std::int16_t, kMaxPalette> remap;
+    remap.fill(-1);
+    std::array<float, kMaxPalette> used;
+    std::size_t num_used = 0;
     for_each_bit(known, [&](int cell) {
-      const float v = values_[static_cast<std::size_t>(cell)];
-      if (first) value = v, first = false;
-      same = same && v == value;
+      std::uint8_t& entry = index_[static_cast<std::size_t>(cell)];
+      if (remap[entry] < 0) {
+        remap[entry] = static_cast<std::int16_t>(num_used);
+        used[num_used++] = palette_[entry];
+      }
+      entry = static_cast<std::uint8_t>(remap[entry]);  // unknown cells keep stale entries: never read
     });
-    if (!same) return;
-    uniform_ = value;
-    values_.reset();
+    if (num_used == 1) {
+      uniform_ = used.front();
+      index_.reset();
+      palette_ = {};
+    } else {
+      palette_.assign(used.begin(), used.begin() + static_cast<std::ptrdiff_t>(num_used));
+    }
   }
-  [[nodiscard]] std::size_t heap_bytes() const noexcept { return values_ ? kBlockCells * sizeof(float) : 0U; }
+
+  [[nodiscard]] std::size_t heap_bytes() const noexcept {
+    return (dense_ ? kBlockCells * sizeof(float) : 0U) + (index_ ? kBlockCells : 0U) + palette_.capacity() * sizeof(float);
+  }
 
  private:
+  static constexpr std::size_t kMaxPalette = 256;
+  void to_dense() {
+    dense_ = std::make_unique<float[]>(kBlockCells);
+    for (std::size_t c = 0; c < static_cast<std::size_t>(kBlockCells); ++c) {
+      dense_[c] = index_[c] < palette_.size() ? palette_[index_[c]] : 0.0F;  // stale entries: unknown cells
+    }
+    index_.reset();
+    palette_ = {};
+  }
   float uniform_ = 0.0F;
-  std::unique_ptr<float[]> values_;
+  std::unique_ptr<std::uint8_t[]> index_;
+  std::vector<float> palette_;
+  std::unique_ptr<float[]> dense_;
 };
 
 struct Block {
