@@ -45,8 +45,9 @@ planemap_add_layer(render PUBLIC_DEPS planemap::common planemap::regions PRIVATE
 planemap_add_layer(pipeline PUBLIC_DEPS planemap::map planemap::geometry planemap::regions)
 # evaluation: accuracy of regions against the simulator's ground truth (tests, benchmarks, users).
 planemap_add_layer(evaluation PUBLIC_DEPS planemap::sim planemap::regions planemap::geometry)
-# city: Velodyne ground plane from ring geometry, random plane extraction, Mean Shift segments.
-planemap_add_layer(city PUBLIC_DEPS planemap::common planemap::geometry PRIVATE_DEPS nanoflann::nanoflann)
+# city: Velodyne ground plane from ring geometry, random plane extraction, Mean Shift segments,
+# local and global city maps.
+planemap_add_layer(city PUBLIC_DEPS planemap::common planemap::geometry planemap::regions PRIVATE_DEPS nanoflann::nanoflann)
 # config: all parameters as one YAML document (planemap config / --config).
 planemap_add_layer(config PUBLIC_DEPS planemap::sim planemap::render planemap::pipeline PRIVATE_DEPS yaml-cpp)
 

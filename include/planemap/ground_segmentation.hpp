@@ -72,6 +72,9 @@ struct GroundSegmentationSettings {
   int grid_window = 3;                     ///< Neighbour window radius in cells for the check, >= 1.
   double grid_step_tolerance_m = 1.0;      ///< Cell lowest surface at most this above the window's median, > 0.
   double grid_ground_above_m = 0.5;        ///< Ground: at most this far above the cell plane, > 0.
+
+  /// @throws InvalidArgument naming the first out-of-range setting (as segment_ground() does).
+  void validate() const;
 };
 
 /// A plane n.p + d = 0 (n upward unit normal).

@@ -67,6 +67,8 @@ void label_ring_plane(const std::vector<Eigen::Vector3f>& p, const GroundSegment
 
 }  // namespace
 
+void GroundSegmentationSettings::validate() const { check_settings(*this); }
+
 GroundSegmentation segment_ground(const PointCloud& cloud, const GroundSegmentationSettings& settings) {
   check_settings(settings);
   if (cloud.empty()) throw InputError("segment_ground: the cloud is empty");

@@ -1,0 +1,548 @@
+// Local and global city maps (issue 4, step 4): see city_map.hpp for the method.
+#include "planemap/city_map.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <Eigen/Eigenvalues>
+
+#include "planemap/error.hpp"
+#include "planemap/plane_frame.hpp"
+#include "planemap/polygon.hpp"
+
+namespace planemap {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// ---- square cells on a plane frame -------------------------------------------------------------
+
+using CellKey = std::uint64_t;
+
+CellKey cell_key(std::int64_t ix, std::int64_t iy) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32U) | static_cast<std::uint32_t>(iy);
+}
+CellKey cell_key(const Eigen::Vector2d& q, double side) {
+  return cell_key(static_cast<std::int64_t>(std::floor(q.x() / side)), static_cast<std::int64_t>(std::floor(q.y() / side)));
+}
+std::int32_t key_x(CellKey k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k >> 32U)); }
+std::int32_t key_y(CellKey k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k & 0xffffffffU)); }
+
+struct Cell {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();  // of the 2D points in it [m]
+  std::uint32_t count = 0;
+};
+using CellMap = std::unordered_map<CellKey, Cell>;
+
+// Cell means in key order: the hull's input does not depend on hashing or insertion order.
+std::vector<Eigen::Vector2d> cell_means(const CellMap& cells) {
+  std::vector<std::pair<CellKey, Eigen::Vector2d>> keyed;
+  keyed.reserve(cells.size());
+  for (const auto& [key, cell] : cells) keyed.emplace_back(key, cell.sum / static_cast<double>(cell.count));
+  std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Eigen::Vector2d> means;
+  means.reserve(keyed.size());
+  for (const auto& entry : keyed) means.push_back(entry.second);
+  return means;
+}
+
+// ---- plane sums, relative to an anchor so that map coordinates far from 0 keep their precision ---
+
+struct Sums {
+  Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  std::int64_t count = 0;
+
+  void add(const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = p - anchor;
+    sum += q;
+    outer.noalias() += q * q.transpose();
+    ++count;
+  }
+  // Adds other's points (other may have another anchor): sums of (p - a) shift by d = other.anchor - a.
+  void add(const Sums& other) {
+    const Eigen::Vector3d d = other.anchor - anchor;
+    const double n = static_cast<double>(other.count);
+    outer += other.outer + d * other.sum.transpose() + other.sum * d.transpose() + n * d * d.transpose();
+    sum += other.sum + n * d;
+    count += other.count;
+  }
+  [[nodiscard]] Eigen::Vector3d centroid() const { return anchor + sum / static_cast<double>(count); }
+  // Total-least-squares normal, oriented like @p previous.
+  [[nodiscard]] Eigen::Vector3d normal(const Eigen::Vector3d& previous) const {
+    const double n = static_cast<double>(count);
+    const Eigen::Vector3d mean = sum / n;
+    const Eigen::Matrix3d cov = outer / n - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();
+    return normal.dot(previous) < 0.0 ? Eigen::Vector3d(-normal) : normal;
+  }
+};
+
+// ---- one scan's segments, in the map frame -----------------------------------------------------
+
+struct LocalSegment {
+  bool ground = false;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  std::vector<std::size_t> indices;       // into the scan
+  std::vector<Eigen::Vector3d> points;    // map frame
+  Eigen::AlignedBox3d box;
+  std::int32_t id = -1;                   // global id once fused
+};
+
+double cell_side(bool ground, const CityOutlineSettings& s) { return ground ? s.ground_cell_m : s.segment_cell_m; }
+
+LocalSegment to_local(const PlaneSegment& segment, bool ground, const PointCloud& scan,
+                      const Eigen::Isometry3d& T_map_cloud) {
+  const Eigen::Vector3d sensor_map = T_map_cloud * (scan.origin + scan.sensor_origin());
+  LocalSegment local;
+  local.ground = ground;
+  local.indices = segment.indices;
+  local.points.reserve(segment.indices.size());
+  for (const std::size_t i : segment.indices) {
+    local.points.push_back(T_map_cloud * scan.world_point(i));
+    local.box.extend(local.points.back());
+  }
+  local.normal = (T_map_cloud.linear() * segment.normal).normalized();
+  local.centroid = T_map_cloud * (scan.origin + segment.centroid);
+  // The contract's normals face the sensor; a segment refitted on a tilted plane's inliers may not.
+  if (local.normal.dot(sensor_map - local.centroid) < 0.0) local.normal = -local.normal;
+  local.offset = local.normal.dot(local.centroid);
+  return local;
+}
+
+// Number of distinct cells the segment covers on its own plane (segments below min_cells are dropped).
+std::size_t count_cells(const LocalSegment& s, double side) {
+  const geometry::PlaneFrame frame = geometry::make_plane_frame(s.normal, s.offset, s.centroid);
+  std::unordered_set<CellKey> keys;
+  keys.reserve(s.points.size());
+  for (const auto& p : s.points) keys.insert(cell_key(frame.to_2d(p), side));
+  return keys.size();
+}
+
+// Step 3: planes and Mean Shift segments of every ground_sample_stride-th ground point (the ground is
+// large and simple; a quarter of its points finds the same planes at a quarter of the cost), then
+// every other ground point joins the first segment whose plane is within ground_planes epsilon and
+// whose cells hold it. Segments steeper than ground.min_normal_z (the foot of a wall that ground
+// segmentation took for ground) are dropped: their points stay ground, in no ground segment.
+PlaneSegmentation ground_segmentation(const PointCloud& scan, const std::vector<std::size_t>& ground,
+                                      const CityMapConfig& config) {
+  std::vector<std::size_t> sample;
+  const auto stride = static_cast<std::size_t>(config.ground_sample_stride);
+  for (std::size_t k = 0; k < ground.size(); k += stride) sample.push_back(ground[k]);
+  PlaneSegmentation segmentation =
+      segment_planes(scan.points, extract_planes(scan, sample, config.ground_planes), config.ground_segments);
+  std::erase_if(segmentation.segments, [&](const PlaneSegment& seg) {
+    return std::abs((scan.sensor_pose.linear().transpose() * seg.normal).z()) < config.ground.min_normal_z;
+  });
+  if (stride == 1) return segmentation;
+  const double side = config.outline.ground_cell_m;
+  std::vector<geometry::PlaneFrame> frames;
+  std::vector<std::unordered_set<CellKey>> cells(segmentation.segments.size());
+  for (std::size_t s = 0; s < segmentation.segments.size(); ++s) {
+    const PlaneSegment& seg = segmentation.segments[s];
+    frames.push_back(geometry::make_plane_frame(seg.normal, seg.offset, seg.centroid));
+    for (const std::size_t i : seg.indices) cells[s].insert(cell_key(frames[s].to_2d(scan.points[i].cast<double>()), side));
+  }
+  for (std::size_t k = 0; k < ground.size(); ++k) {
+    if (k % stride == 0) continue;
+    const Eigen::Vector3d p = scan.points[ground[k]].cast<double>();
+    for (std::size_t s = 0; s < frames.size(); ++s) {
+      if (std::abs(frames[s].signed_distance(p)) > config.ground_planes.inlier_distance) continue;
+      if (cells[s].count(cell_key(frames[s].to_2d(p), side)) == 0) continue;
+      segmentation.segments[s].indices.push_back(ground[k]);
+      break;
+    }
+  }
+  return segmentation;
+}
+
+// ---- the global map's segments -----------------------------------------------------------------
+
+struct GlobalSegment {
+  std::int32_t id = -1;
+  bool ground = false;
+  bool alive = true;
+  geometry::PlaneFrame frame;              // fixed at creation: the cells' 2D coordinates live here
+  CellMap cells;                           // outline cells (side cell_side())
+  std::unordered_set<CellKey> coarse;      // squares of merge.max_gap_m, for the proximity test
+  Eigen::AlignedBox3d box;
+  Sums sums;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+};
+
+// Outline polygons (step 4): concave hull of the cell means, then the convex pieces, lifted to 3D.
+void add_outline(PlanarRegion& region, const geometry::PlaneFrame& frame, const std::vector<Eigen::Vector2d>& samples,
+                 double side, const CityOutlineSettings& s) {
+  if (samples.size() < static_cast<std::size_t>(s.min_cells)) return;
+  const geometry::ConcaveHullSettings hull_settings{.alpha_radius = s.alpha_cells * side,
+                                                    .simplify_tolerance = s.simplify_cells * side};
+  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(samples, hull_settings);
+  if (hull.empty()) return;
+  const geometry::Polygon2& boundary = hull.boundary();
+  region.area = geometry::area(boundary);
+  const geometry::Polygon3 lifted = geometry::lift(frame, boundary);
+  region.boundary = lifted.outer;
+  region.holes = lifted.holes;
+  const geometry::ConvexDecompositionSettings pieces{.concavity_tolerance = s.concavity_tolerance_m};
+  for (const auto& piece : geometry::decompose_convex(boundary, pieces).pieces) {
+    region.convex_polygons.push_back(geometry::lift(frame, piece));
+  }
+}
+
+PlanarRegion region_header(std::int32_t id, bool ground, const Eigen::Vector3d& normal, double offset,
+                           const Eigen::Vector3d& centroid, std::int64_t num_points) {
+  PlanarRegion region;
+  region.id = id;
+  region.kind = ground ? "ground" : "plane";
+  region.normal = normal;
+  region.offset = offset;
+  region.centroid = centroid;
+  region.num_points = num_points;
+  return region;
+}
+
+void check_positive(double value, const char* name) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw InvalidArgument(std::string("city: ") + name + " must be finite and > 0, got " + std::to_string(value));
+  }
+}
+
+// Runs a sub-settings' validate() and names the section in its message.
+template <typename Settings>
+void validate_section(const Settings& settings, const char* section) {
+  try {
+    settings.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string("city: ") + section + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+void CityMapConfig::validate() const {
+  validate_section(ground, "ground");
+  validate_section(planes, "planes");
+  validate_section(segments, "segments");
+  validate_section(ground_planes, "ground_planes");
+  validate_section(ground_segments, "ground_segments");
+  check_positive(outline.segment_cell_m, "outline.segment_cell_m");
+  check_positive(outline.ground_cell_m, "outline.ground_cell_m");
+  if (!(outline.alpha_cells > 0.71) || !std::isfinite(outline.alpha_cells)) {
+    throw InvalidArgument("city: outline.alpha_cells must be finite and > 0.71 (a full grid needs 1 / sqrt(2)), got " +
+                          std::to_string(outline.alpha_cells));
+  }
+  if (!(outline.simplify_cells >= 0.0) || !std::isfinite(outline.simplify_cells)) {
+    throw InvalidArgument("city: outline.simplify_cells must be finite and >= 0, got " + std::to_string(outline.simplify_cells));
+  }
+  if (!(outline.concavity_tolerance_m >= 0.0) || !std::isfinite(outline.concavity_tolerance_m)) {
+    throw InvalidArgument("city: outline.concavity_tolerance_m must be finite and >= 0 [m], got " +
+                          std::to_string(outline.concavity_tolerance_m));
+  }
+  if (outline.min_cells < 3) throw InvalidArgument("city: outline.min_cells must be >= 3, got " + std::to_string(outline.min_cells));
+  if (!(merge.max_angle_deg > 0.0 && merge.max_angle_deg < 90.0)) {
+    throw InvalidArgument("city: merge.max_angle_deg must be in (0, 90) [deg], got " + std::to_string(merge.max_angle_deg));
+  }
+  check_positive(merge.max_offset_m, "merge.max_offset_m");
+  check_positive(merge.max_gap_m, "merge.max_gap_m");
+  if (ground_sample_stride < 1) {
+    throw InvalidArgument("city: ground_sample_stride must be >= 1, got " + std::to_string(ground_sample_stride));
+  }
+}
+
+struct CityMapper::State {
+  CityMapConfig config;
+  std::vector<GlobalSegment> segments;           // by id: segments[id].id == id
+  std::size_t num_scans = 0;
+
+  std::vector<LocalSegment> local_segments(const PointCloud& scan, const Eigen::Isometry3d& T_map_cloud,
+                                           CityScanResult& result);
+  void fuse(LocalSegment& local);
+  [[nodiscard]] bool touches(const GlobalSegment& g, const LocalSegment& local) const;
+  [[nodiscard]] bool matches(const GlobalSegment& g, const LocalSegment& local) const;
+  void add_to(GlobalSegment& g, const LocalSegment& local) const;
+  void absorb(GlobalSegment& into, GlobalSegment& from) const;
+  [[nodiscard]] std::int32_t resolve(std::int32_t id) const;
+  [[nodiscard]] RegionsDocument local_document(std::vector<LocalSegment>& locals) const;
+};
+
+// Steps 2-3: planes and Mean Shift segments of the non-ground points (kind "plane") and, with their
+// own settings, of the ground points (kind "ground"); segments too small for an outline are dropped.
+std::vector<LocalSegment> CityMapper::State::local_segments(const PointCloud& scan, const Eigen::Isometry3d& T_map_cloud,
+                                                            CityScanResult& result) {
+  std::vector<std::size_t> ground_indices(result.ground.ground_indices.begin(), result.ground.ground_indices.end());
+  std::vector<std::size_t> other;
+  for (const std::size_t i : finite_indices(scan))
+    if (result.ground.is_ground[i] == 0) other.push_back(i);
+  std::vector<LocalSegment> locals;
+  const auto add = [&](const PlaneSegmentation& segmentation, bool ground) {
+    for (const PlaneSegment& segment : segmentation.segments) {
+      LocalSegment local = to_local(segment, ground, scan, T_map_cloud);
+      if (count_cells(local, cell_side(ground, config.outline)) >= static_cast<std::size_t>(config.outline.min_cells)) {
+        locals.push_back(std::move(local));
+      }
+    }
+  };
+  auto stage = Clock::now();
+  add(segment_planes(scan.points, extract_planes(scan, other, config.planes), config.segments), false);
+  result.local.timings_ms["planes"] = ms_since(stage);
+  stage = Clock::now();
+  add(ground_segmentation(scan, ground_indices, config), true);
+  result.local.timings_ms["ground_planes"] = ms_since(stage);
+  return locals;
+}
+
+// Same surface: normals within max_angle (both face the sensor), the local centroid on the global
+// plane within max_offset, and outlines within max_gap (bounding boxes first, then the cells).
+bool CityMapper::State::matches(const GlobalSegment& g, const LocalSegment& local) const {
+  const CityMergeSettings& m = config.merge;
+  if (!g.alive || g.ground != local.ground) return false;
+  if (g.normal.dot(local.normal) < std::cos(m.max_angle_deg * kDegToRad)) return false;
+  if (std::abs(g.normal.dot(local.centroid) - g.offset) > m.max_offset_m) return false;
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(m.max_gap_m);
+  const Eigen::AlignedBox3d grown(g.box.min() - margin, g.box.max() + margin);
+  if (!grown.intersects(local.box)) return false;
+  return touches(g, local);
+}
+
+bool CityMapper::State::touches(const GlobalSegment& g, const LocalSegment& local) const {
+  const double side = config.merge.max_gap_m;
+  std::unordered_set<CellKey> seen;
+  for (const auto& p : local.points) {
+    const CellKey key = cell_key(g.frame.to_2d(p), side);
+    if (!seen.insert(key).second) continue;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        if (g.coarse.count(cell_key(std::int64_t{key_x(key)} + dx, std::int64_t{key_y(key)} + dy)) != 0) return true;
+      }
+    }
+  }
+  return false;
+}
+
+void CityMapper::State::add_to(GlobalSegment& g, const LocalSegment& local) const {
+  const double side = cell_side(g.ground, config.outline);
+  for (const auto& p : local.points) {
+    const Eigen::Vector2d q = g.frame.to_2d(p);
+    Cell& cell = g.cells[cell_key(q, side)];
+    cell.sum += q;
+    ++cell.count;
+    g.coarse.insert(cell_key(q, config.merge.max_gap_m));
+    g.sums.add(p);
+  }
+  g.box.extend(local.box);
+  g.centroid = g.sums.centroid();
+  g.normal = g.sums.count >= 3 ? g.sums.normal(g.normal) : g.normal;
+  g.offset = g.normal.dot(g.centroid);
+}
+
+// Moves @p from's cells (their means, re-projected onto into's frame) and sums into @p into.
+void CityMapper::State::absorb(GlobalSegment& into, GlobalSegment& from) const {
+  const double side = cell_side(into.ground, config.outline);
+  for (const auto& [key, cell] : from.cells) {
+    const Eigen::Vector2d q = into.frame.to_2d(from.frame.to_3d(cell.sum / static_cast<double>(cell.count)));
+    Cell& target = into.cells[cell_key(q, side)];
+    target.sum += q * static_cast<double>(cell.count);
+    target.count += cell.count;
+    into.coarse.insert(cell_key(q, config.merge.max_gap_m));
+  }
+  into.sums.add(from.sums);
+  into.box.extend(from.box);
+  into.centroid = into.sums.centroid();
+  into.normal = into.sums.normal(into.normal);
+  into.offset = into.normal.dot(into.centroid);
+  from.alive = false;
+  from.cells = CellMap{};
+  from.coarse = std::unordered_set<CellKey>{};
+  from.id = into.id;  // resolve() follows this link
+}
+
+std::int32_t CityMapper::State::resolve(std::int32_t id) const {
+  while (id >= 0 && static_cast<std::size_t>(id) < segments.size() && segments[static_cast<std::size_t>(id)].id != id) {
+    id = segments[static_cast<std::size_t>(id)].id;
+  }
+  return id;
+}
+
+// Step 5: the local segment joins the oldest matching global segment; every other match merges into
+// that one too (the local segment bridges them); without a match it starts a new global segment.
+void CityMapper::State::fuse(LocalSegment& local) {
+  std::vector<std::size_t> hits;
+  for (std::size_t k = 0; k < segments.size(); ++k)
+    if (matches(segments[k], local)) hits.push_back(k);
+  if (hits.empty()) {
+    GlobalSegment g;
+    g.id = static_cast<std::int32_t>(segments.size());
+    g.ground = local.ground;
+    g.frame = geometry::make_plane_frame(local.normal, local.offset, local.centroid);
+    g.sums.anchor = g.frame.origin;
+    g.normal = local.normal;
+    segments.push_back(std::move(g));
+    hits.push_back(segments.size() - 1);
+  }
+  GlobalSegment& target = segments[hits.front()];
+  for (std::size_t h = 1; h < hits.size(); ++h) absorb(target, segments[hits[h]]);
+  add_to(target, local);
+  local.id = target.id;
+}
+
+// The local map: one region per global id (pieces of one scan that fused into the same global
+// segment are one region), its plane refitted to the scan's points, outline from the scan's cells.
+RegionsDocument CityMapper::State::local_document(std::vector<LocalSegment>& locals) const {
+  std::map<std::pair<int, std::int32_t>, std::vector<const LocalSegment*>> groups;  // (0 ground / 1 plane, id)
+  for (LocalSegment& local : locals) {
+    local.id = resolve(local.id);
+    groups[{local.ground ? 0 : 1, local.id}].push_back(&local);
+  }
+  RegionsDocument document;
+  for (const auto& [key, members] : groups) {
+    Sums sums;
+    sums.anchor = members.front()->centroid;
+    for (const LocalSegment* m : members)
+      for (const auto& p : m->points) sums.add(p);
+    const Eigen::Vector3d centroid = sums.centroid();
+    const Eigen::Vector3d normal = sums.normal(members.front()->normal);
+    PlanarRegion region = region_header(key.second, key.first == 0, normal, normal.dot(centroid), centroid, sums.count);
+    const geometry::PlaneFrame frame = geometry::make_plane_frame(normal, region.offset, centroid);
+    const double side = cell_side(key.first == 0, config.outline);
+    CellMap cells;
+    for (const LocalSegment* m : members) {
+      for (const auto& p : m->points) {
+        const Eigen::Vector2d q = frame.to_2d(p);
+        Cell& cell = cells[cell_key(q, side)];
+        cell.sum += q;
+        ++cell.count;
+      }
+    }
+    add_outline(region, frame, cell_means(cells), side, config.outline);
+    // No outline (cells in a line, too few cells): not a surface of the local map.
+    if (!region.boundary.empty()) document.regions.push_back(std::move(region));
+  }
+  return document;
+}
+
+namespace {
+
+// Labels (-1 or region id): segment points take their region's id; ground points in no ground
+// segment take the largest ground region's (every ground point is ground in the local map, the
+// paper's unbounded ground); the finite points left are the obstacles.
+void label_points(const std::vector<LocalSegment>& locals, const PointCloud& scan, CityScanResult& result) {
+  std::unordered_set<std::int32_t> mapped;
+  for (const PlanarRegion& region : result.local.regions) mapped.insert(region.id);
+  for (const LocalSegment& local : locals) {
+    if (mapped.count(local.id) == 0) continue;
+    for (const std::size_t i : local.indices) result.labels[i] = local.id;
+  }
+  std::int32_t main_ground = -1;
+  std::int64_t most = 0;
+  for (const PlanarRegion& region : result.local.regions) {
+    if (region.kind == "ground" && region.num_points > most) main_ground = region.id, most = region.num_points;
+  }
+  if (main_ground >= 0) {
+    for (const std::uint32_t i : result.ground.ground_indices)
+      if (result.labels[i] < 0) result.labels[i] = main_ground;
+  }
+  for (std::size_t i = 0; i < result.labels.size(); ++i)
+    if (result.labels[i] < 0 && scan.points[i].allFinite()) result.obstacles.push_back(i);
+}
+
+}  // namespace
+
+CityMapper::CityMapper(const CityMapConfig& config) : state_(std::make_unique<State>()) {
+  config.validate();
+  state_->config = config;
+}
+CityMapper::~CityMapper() = default;
+CityMapper::CityMapper(CityMapper&&) noexcept = default;
+CityMapper& CityMapper::operator=(CityMapper&&) noexcept = default;
+
+CityScanResult CityMapper::update(const PointCloud& scan) { return update(scan, scan.sensor_pose); }
+
+CityScanResult CityMapper::update(const PointCloud& scan, const Eigen::Isometry3d& T_map_sensor) {
+  scan.check_consistent();
+  if (!T_map_sensor.matrix().allFinite()) throw InvalidArgument("city: T_map_sensor has non-finite entries");
+  const auto start = Clock::now();
+  CityScanResult result;
+  result.local.frame = "map";
+  result.labels.assign(scan.size(), -1);
+  // Fewer than 3 finite points carry no surface: an empty local map, the global map untouched.
+  if (scan.count_finite() < 3) {
+    result.local.timings_ms["total"] = ms_since(start);
+    return result;
+  }
+  State& s = *state_;
+  auto stage = Clock::now();
+  result.ground = segment_ground(scan, s.config.ground);
+  result.local.timings_ms["ground"] = ms_since(stage);
+  const Eigen::Isometry3d T_map_cloud = T_map_sensor * scan.sensor_pose.inverse();
+  std::vector<LocalSegment> locals = s.local_segments(scan, T_map_cloud, result);
+  stage = Clock::now();
+  for (LocalSegment& local : locals) s.fuse(local);
+  result.local.timings_ms["merge"] = ms_since(stage);
+  stage = Clock::now();
+  RegionsDocument document = s.local_document(locals);
+  document.timings_ms = std::move(result.local.timings_ms);
+  result.local = std::move(document);
+  result.local.timings_ms["outlines"] = ms_since(stage);
+  label_points(locals, scan, result);
+  ++s.num_scans;
+  result.local.timings_ms["total"] = ms_since(start);
+  return result;
+}
+
+RegionsDocument CityMapper::global_map() const {
+  const auto start = Clock::now();
+  RegionsDocument document;
+  document.frame = "map";
+  const auto add = [&](bool ground) {
+    for (const GlobalSegment& g : state_->segments) {
+      if (!g.alive || g.ground != ground || g.cells.size() < static_cast<std::size_t>(state_->config.outline.min_cells)) continue;
+      PlanarRegion region = region_header(g.id, g.ground, g.normal, g.offset, g.centroid, g.sums.count);
+      // The cells live on the plane of the segment's first scan; the outline goes on its fitted plane.
+      const geometry::PlaneFrame frame = geometry::make_plane_frame(g.normal, g.offset, g.centroid);
+      std::vector<Eigen::Vector2d> samples = cell_means(g.cells);
+      for (auto& q : samples) q = frame.to_2d(g.frame.to_3d(q));
+      add_outline(region, frame, samples, cell_side(g.ground, state_->config.outline), state_->config.outline);
+      if (!region.boundary.empty()) document.regions.push_back(std::move(region));
+    }
+  };
+  add(true);
+  add(false);
+  document.timings_ms["outlines"] = ms_since(start);
+  return document;
+}
+
+std::int32_t CityMapper::current_id(std::int32_t id) const { return state_->resolve(id); }
+std::size_t CityMapper::num_scans() const noexcept { return state_->num_scans; }
+std::size_t CityMapper::num_segments() const noexcept {
+  return static_cast<std::size_t>(std::count_if(state_->segments.begin(), state_->segments.end(),
+                                                [](const GlobalSegment& g) { return g.alive; }));
+}
+const CityMapConfig& CityMapper::config() const noexcept { return state_->config; }
+
+// Node-based hash containers: one node per element (value + next pointer + cached hash) and one
+// pointer per bucket.
+std::size_t CityMapper::memory_bytes() const noexcept {
+  constexpr std::size_t kNodeOverhead = sizeof(void*) + sizeof(std::size_t);
+  std::size_t bytes = state_->segments.capacity() * sizeof(GlobalSegment);
+  for (const GlobalSegment& g : state_->segments) {
+    bytes += g.cells.size() * (sizeof(CellMap::value_type) + kNodeOverhead) + g.cells.bucket_count() * sizeof(void*);
+    bytes += g.coarse.size() * (sizeof(CellKey) + kNodeOverhead) + g.coarse.bucket_count() * sizeof(void*);
+  }
+  return bytes;
+}
+
+}  // namespace planemap
