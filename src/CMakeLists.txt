@@ -49,7 +49,7 @@ planemap_add_layer(evaluation PUBLIC_DEPS planemap::sim planemap::regions planem
 # local and global city maps.
 planemap_add_layer(city PUBLIC_DEPS planemap::common planemap::geometry planemap::regions PRIVATE_DEPS nanoflann::nanoflann)
 # config: all parameters as one YAML document (planemap config / --config).
-planemap_add_layer(config PUBLIC_DEPS planemap::sim planemap::render planemap::pipeline PRIVATE_DEPS yaml-cpp)
+planemap_add_layer(config PUBLIC_DEPS planemap::sim planemap::render planemap::pipeline planemap::city PRIVATE_DEPS yaml-cpp)
 
 add_library(planemap_core INTERFACE)
 add_library(planemap::core ALIAS planemap_core)

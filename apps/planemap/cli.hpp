@@ -28,6 +28,7 @@ void add_config_command(CLI::App& app, Context& context);
 void add_demo_command(CLI::App& app, Context& context);
 void add_regions_command(CLI::App& app, Context& context);
 void add_evaluate_command(CLI::App& app, Context& context);
+void add_city_command(CLI::App& app, Context& context);
 
 /// The planar-region pipeline over a sequence of scans: the last result and every scan's labels.
 struct RegionsRun {

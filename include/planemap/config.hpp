@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "planemap/city_map.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 #include "planemap/render.hpp"
 #include "planemap/simulate.hpp"
@@ -17,6 +18,7 @@ struct PlanemapConfig {
   SimulationConfig simulation;
   PlanarRegionConfig regions;  ///< Sections filters, map, growing, polygons.
   RenderSettings render;
+  CityMapConfig city;          ///< Section city (`planemap city`).
 };
 
 /// The YAML text of @p config, one commented line per parameter (units and meaning).

@@ -104,8 +104,7 @@ struct FlyingPointFilterConfig {
                                                                    const FlyingPointFilterConfig& config);
 [[nodiscard]] PointCloud flying_point_filter(const PointCloud& cloud, const FlyingPointFilterConfig& config);
 
-/// Indices of the points whose three coordinates are finite.
-[[nodiscard]] std::vector<std::size_t> finite_indices(const PointCloud& cloud);
+// finite_indices(cloud): point_cloud.hpp.
 /// The finite points with their attributes, unorganized (NaN removal).
 [[nodiscard]] PointCloud remove_non_finite(const PointCloud& cloud);
 

@@ -92,7 +92,6 @@ struct PlaneExtractionResult {
 [[nodiscard]] PlaneExtractionResult extract_planes(const PointCloud& cloud, const std::vector<std::size_t>& indices,
                                                    const PlaneExtractionSettings& settings = {});
 
-/// All finite points of a cloud, as indices for extract_planes().
-[[nodiscard]] std::vector<std::size_t> finite_indices(const PointCloud& cloud);
+// finite_indices(cloud), the indices of all finite points for extract_planes(): point_cloud.hpp.
 
 }  // namespace planemap

@@ -91,4 +91,8 @@ struct Bounds {
 };
 [[nodiscard]] Bounds compute_bounds(const PointCloud& cloud) noexcept;
 
+/// Indices of the points whose three coordinates are finite, ascending. (Defined once here: the map
+/// layer's filters and the city layer's plane extraction both use it, and a binary may link both.)
+[[nodiscard]] std::vector<std::size_t> finite_indices(const PointCloud& cloud);
+
 }  // namespace planemap

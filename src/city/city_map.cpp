@@ -90,45 +90,74 @@ struct Sums {
 
 // ---- one scan's segments, in the map frame -----------------------------------------------------
 
+// One occupied outline cell of a local segment: the mean of its points (on the segment's plane, map
+// frame) and how many there are. Fusion and outlines work on these, not on every point.
+struct Sample {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  std::uint32_t count = 0;
+};
+
 struct LocalSegment {
   bool ground = false;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double offset = 0.0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   std::vector<std::size_t> indices;       // into the scan
-  std::vector<Eigen::Vector3d> points;    // map frame
+  std::vector<Sample> samples;            // its outline cells, in key order
+  Sums sums;                              // of its points, map frame
   Eigen::AlignedBox3d box;
   std::int32_t id = -1;                   // global id once fused
 };
 
 double cell_side(bool ground, const CityOutlineSettings& s) { return ground ? s.ground_cell_m : s.segment_cell_m; }
 
+// Bins points (map frame) into cells of @p side on @p frame; adds them to @p cells.
+void add_points(CellMap& cells, const geometry::PlaneFrame& frame, const std::vector<Sample>& points, double side) {
+  for (const Sample& sample : points) {
+    const Eigen::Vector2d q = frame.to_2d(sample.p);
+    Cell& cell = cells[cell_key(q, side)];
+    cell.sum += q * static_cast<double>(sample.count);
+    cell.count += sample.count;
+  }
+}
+
+std::vector<Sample> samples_of(const CellMap& cells, const geometry::PlaneFrame& frame) {
+  std::vector<std::pair<CellKey, Sample>> keyed;
+  keyed.reserve(cells.size());
+  for (const auto& [key, cell] : cells) keyed.push_back({key, Sample{frame.to_3d(cell.sum / static_cast<double>(cell.count)), cell.count}});
+  std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Sample> samples;
+  samples.reserve(keyed.size());
+  for (const auto& entry : keyed) samples.push_back(entry.second);
+  return samples;
+}
+
 LocalSegment to_local(const PlaneSegment& segment, bool ground, const PointCloud& scan,
-                      const Eigen::Isometry3d& T_map_cloud) {
+                      const Eigen::Isometry3d& T_map_cloud, double side) {
   const Eigen::Vector3d sensor_map = T_map_cloud * (scan.origin + scan.sensor_origin());
   LocalSegment local;
   local.ground = ground;
   local.indices = segment.indices;
-  local.points.reserve(segment.indices.size());
-  for (const std::size_t i : segment.indices) {
-    local.points.push_back(T_map_cloud * scan.world_point(i));
-    local.box.extend(local.points.back());
-  }
   local.normal = (T_map_cloud.linear() * segment.normal).normalized();
   local.centroid = T_map_cloud * (scan.origin + segment.centroid);
   // The contract's normals face the sensor; a segment refitted on a tilted plane's inliers may not.
   if (local.normal.dot(sensor_map - local.centroid) < 0.0) local.normal = -local.normal;
   local.offset = local.normal.dot(local.centroid);
+  const geometry::PlaneFrame frame = geometry::make_plane_frame(local.normal, local.offset, local.centroid);
+  local.sums.anchor = frame.origin;
+  CellMap cells;
+  cells.reserve(segment.indices.size() / 4 + 1);
+  for (const std::size_t i : segment.indices) {
+    const Eigen::Vector3d p = T_map_cloud * scan.world_point(i);
+    local.box.extend(p);
+    local.sums.add(p);
+    const Eigen::Vector2d q = frame.to_2d(p);
+    Cell& cell = cells[cell_key(q, side)];
+    cell.sum += q;
+    ++cell.count;
+  }
+  local.samples = samples_of(cells, frame);
   return local;
-}
-
-// Number of distinct cells the segment covers on its own plane (segments below min_cells are dropped).
-std::size_t count_cells(const LocalSegment& s, double side) {
-  const geometry::PlaneFrame frame = geometry::make_plane_frame(s.normal, s.offset, s.centroid);
-  std::unordered_set<CellKey> keys;
-  keys.reserve(s.points.size());
-  for (const auto& p : s.points) keys.insert(cell_key(frame.to_2d(p), side));
-  return keys.size();
 }
 
 // Step 3: planes and Mean Shift segments of every ground_sample_stride-th ground point (the ground is
@@ -136,7 +165,7 @@ std::size_t count_cells(const LocalSegment& s, double side) {
 // every other ground point joins the first segment whose plane is within ground_planes epsilon and
 // whose cells hold it. Segments steeper than ground.min_normal_z (the foot of a wall that ground
 // segmentation took for ground) are dropped: their points stay ground, in no ground segment.
-PlaneSegmentation ground_segmentation(const PointCloud& scan, const std::vector<std::size_t>& ground,
+PlaneSegmentation ground_plane_segments(const PointCloud& scan, const std::vector<std::size_t>& ground,
                                       const CityMapConfig& config) {
   std::vector<std::size_t> sample;
   const auto stride = static_cast<std::size_t>(config.ground_sample_stride);
@@ -290,8 +319,8 @@ std::vector<LocalSegment> CityMapper::State::local_segments(const PointCloud& sc
   std::vector<LocalSegment> locals;
   const auto add = [&](const PlaneSegmentation& segmentation, bool ground) {
     for (const PlaneSegment& segment : segmentation.segments) {
-      LocalSegment local = to_local(segment, ground, scan, T_map_cloud);
-      if (count_cells(local, cell_side(ground, config.outline)) >= static_cast<std::size_t>(config.outline.min_cells)) {
+      LocalSegment local = to_local(segment, ground, scan, T_map_cloud, cell_side(ground, config.outline));
+      if (local.samples.size() >= static_cast<std::size_t>(config.outline.min_cells)) {
         locals.push_back(std::move(local));
       }
     }
@@ -300,7 +329,7 @@ std::vector<LocalSegment> CityMapper::State::local_segments(const PointCloud& sc
   add(segment_planes(scan.points, extract_planes(scan, other, config.planes), config.segments), false);
   result.local.timings_ms["planes"] = ms_since(stage);
   stage = Clock::now();
-  add(ground_segmentation(scan, ground_indices, config), true);
+  add(ground_plane_segments(scan, ground_indices, config), true);
   result.local.timings_ms["ground_planes"] = ms_since(stage);
   return locals;
 }
@@ -321,8 +350,8 @@ bool CityMapper::State::matches(const GlobalSegment& g, const LocalSegment& loca
 bool CityMapper::State::touches(const GlobalSegment& g, const LocalSegment& local) const {
   const double side = config.merge.max_gap_m;
   std::unordered_set<CellKey> seen;
-  for (const auto& p : local.points) {
-    const CellKey key = cell_key(g.frame.to_2d(p), side);
+  for (const Sample& sample : local.samples) {
+    const CellKey key = cell_key(g.frame.to_2d(sample.p), side);
     if (!seen.insert(key).second) continue;
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
@@ -334,15 +363,9 @@ bool CityMapper::State::touches(const GlobalSegment& g, const LocalSegment& loca
 }
 
 void CityMapper::State::add_to(GlobalSegment& g, const LocalSegment& local) const {
-  const double side = cell_side(g.ground, config.outline);
-  for (const auto& p : local.points) {
-    const Eigen::Vector2d q = g.frame.to_2d(p);
-    Cell& cell = g.cells[cell_key(q, side)];
-    cell.sum += q;
-    ++cell.count;
-    g.coarse.insert(cell_key(q, config.merge.max_gap_m));
-    g.sums.add(p);
-  }
+  add_points(g.cells, g.frame, local.samples, cell_side(g.ground, config.outline));
+  for (const Sample& sample : local.samples) g.coarse.insert(cell_key(g.frame.to_2d(sample.p), config.merge.max_gap_m));
+  g.sums.add(local.sums);
   g.box.extend(local.box);
   g.centroid = g.sums.centroid();
   g.normal = g.sums.count >= 3 ? g.sums.normal(g.normal) : g.normal;
@@ -351,14 +374,9 @@ void CityMapper::State::add_to(GlobalSegment& g, const LocalSegment& local) cons
 
 // Moves @p from's cells (their means, re-projected onto into's frame) and sums into @p into.
 void CityMapper::State::absorb(GlobalSegment& into, GlobalSegment& from) const {
-  const double side = cell_side(into.ground, config.outline);
-  for (const auto& [key, cell] : from.cells) {
-    const Eigen::Vector2d q = into.frame.to_2d(from.frame.to_3d(cell.sum / static_cast<double>(cell.count)));
-    Cell& target = into.cells[cell_key(q, side)];
-    target.sum += q * static_cast<double>(cell.count);
-    target.count += cell.count;
-    into.coarse.insert(cell_key(q, config.merge.max_gap_m));
-  }
+  const std::vector<Sample> samples = samples_of(from.cells, from.frame);
+  add_points(into.cells, into.frame, samples, cell_side(into.ground, config.outline));
+  for (const Sample& sample : samples) into.coarse.insert(cell_key(into.frame.to_2d(sample.p), config.merge.max_gap_m));
   into.sums.add(from.sums);
   into.box.extend(from.box);
   into.centroid = into.sums.centroid();
@@ -410,23 +428,15 @@ RegionsDocument CityMapper::State::local_document(std::vector<LocalSegment>& loc
   RegionsDocument document;
   for (const auto& [key, members] : groups) {
     Sums sums;
-    sums.anchor = members.front()->centroid;
-    for (const LocalSegment* m : members)
-      for (const auto& p : m->points) sums.add(p);
+    sums.anchor = members.front()->sums.anchor;
+    for (const LocalSegment* m : members) sums.add(m->sums);
     const Eigen::Vector3d centroid = sums.centroid();
     const Eigen::Vector3d normal = sums.normal(members.front()->normal);
     PlanarRegion region = region_header(key.second, key.first == 0, normal, normal.dot(centroid), centroid, sums.count);
     const geometry::PlaneFrame frame = geometry::make_plane_frame(normal, region.offset, centroid);
     const double side = cell_side(key.first == 0, config.outline);
     CellMap cells;
-    for (const LocalSegment* m : members) {
-      for (const auto& p : m->points) {
-        const Eigen::Vector2d q = frame.to_2d(p);
-        Cell& cell = cells[cell_key(q, side)];
-        cell.sum += q;
-        ++cell.count;
-      }
-    }
+    for (const LocalSegment* m : members) add_points(cells, frame, m->samples, side);
     add_outline(region, frame, cell_means(cells), side, config.outline);
     // No outline (cells in a line, too few cells): not a surface of the local map.
     if (!region.boundary.empty()) document.regions.push_back(std::move(region));

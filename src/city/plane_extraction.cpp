@@ -234,13 +234,4 @@ PlaneExtractionResult extract_planes(const PointCloud& cloud, const std::vector<
   return extract_planes(cloud.points, indices, settings, cloud.sensor_origin());
 }
 
-std::vector<std::size_t> finite_indices(const PointCloud& cloud) {
-  std::vector<std::size_t> indices;
-  indices.reserve(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (cloud.points[i].allFinite()) indices.push_back(i);
-  }
-  return indices;
-}
-
 }  // namespace planemap

@@ -89,4 +89,13 @@ Bounds compute_bounds(const PointCloud& cloud) noexcept {
   return bounds;
 }
 
+std::vector<std::size_t> finite_indices(const PointCloud& cloud) {
+  std::vector<std::size_t> indices;
+  indices.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (cloud.points[i].allFinite()) indices.push_back(i);
+  }
+  return indices;
+}
+
 }  // namespace planemap

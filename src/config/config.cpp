@@ -99,6 +99,29 @@ void visit(Visitor& v, PolygonsSection& s) {
   v.field("min_hull_points", s.c.min_hull_points, "regions with fewer node samples get no polygon");
 }
 
+// The city map (`planemap city`): the parameters one tunes per data set; the rest keep the
+// library's defaults (city_map.hpp).
+template <typename Visitor>
+void visit(Visitor& v, CityMapConfig& c) {
+  v.field("sensor_height_m", c.ground.sensor_height_m, "sensor height over the ground below it [m]");
+  v.field("ground_max_range_m", c.ground.max_range_m, "points farther are never ground [m]");
+  v.field("plane_inlier_distance", c.planes.inlier_distance, "epsilon of the random plane extraction [m]");
+  v.field("plane_min_inliers", c.planes.min_inliers, "N: a plane needs more inliers than this");
+  v.field("plane_seed", c.planes.seed, "seed of the random plane extraction");
+  v.field("mean_shift_bandwidth", c.segments.mean_shift.bandwidth, "Mean Shift bandwidth: gaps wider split a plane [m]");
+  v.field("min_segment_points", c.segments.min_segment_points, "smaller Mean Shift segments are dropped");
+  v.field("ground_plane_inlier_distance", c.ground_planes.inlier_distance, "epsilon of the ground's planes (road vs sidewalk) [m]");
+  v.field("ground_bandwidth", c.ground_segments.mean_shift.bandwidth, "Mean Shift bandwidth of the ground [m]");
+  v.field("ground_sample_stride", c.ground_sample_stride, "ground planes are found on every n-th ground point");
+  v.field("segment_cell_m", c.outline.segment_cell_m, "outline cell on plane segments [m]");
+  v.field("ground_cell_m", c.outline.ground_cell_m, "outline cell on the ground [m]");
+  v.field("alpha_cells", c.outline.alpha_cells, "concave-hull alpha radius in cells (> 0.71)");
+  v.field("concavity_tolerance_m", c.outline.concavity_tolerance_m, "Lien-Amato tau of the convex pieces [m]");
+  v.field("merge_max_angle_deg", c.merge.max_angle_deg, "global merge: largest angle between normals [deg]");
+  v.field("merge_max_offset_m", c.merge.max_offset_m, "global merge: centroid to plane distance [m]");
+  v.field("merge_max_gap_m", c.merge.max_gap_m, "global merge: outlines this close merge [m]");
+}
+
 template <typename Visitor>
 void visit_sections(Visitor& v, PlanemapConfig& c) {
   v.section("simulation", c.simulation);
@@ -111,6 +134,7 @@ void visit_sections(Visitor& v, PlanemapConfig& c) {
   v.section("growing", growing);
   v.section("polygons", polygons);
   v.section("render", c.render);
+  v.section("city", c.city);
 }
 
 // ---- enum <-> text ----

@@ -345,10 +345,6 @@ PointCloud flying_point_filter(const PointCloud& cloud, const FlyingPointFilterC
 }
 
 // ---------------------------------------------------------------------------------------------
-std::vector<std::size_t> finite_indices(const PointCloud& cloud) {
-  return mask_to_indices(cloud, std::vector<std::uint8_t>(cloud.size(), 1));
-}
-
 PointCloud remove_non_finite(const PointCloud& cloud) { return extract(cloud, finite_indices(cloud), false); }
 
 PointCloud extract(const PointCloud& cloud, std::span<const std::size_t> kept_indices, bool keep_organized) {

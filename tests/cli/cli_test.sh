@@ -117,6 +117,25 @@ expect 3 "evaluate: unwritable json" -- "$planemap" evaluate "$work/sim" --regio
   --sample-spacing 0.05 --json "$work/no/such/dir/e.json"
 check "evaluate: no json on failure" test ! -e "$work/no/such/dir/e.json"
 
+# city: the two-scan street drive above, with its poses.
+expect 0 "city" -- "$planemap" city "$work/street"/scan_00000[01].pcd --poses "$work/street/poses.txt" -o "$work/city" --labels-out
+check "city wrote every output" test -s "$work/city/regions.json" -a -s "$work/city/city.ply" -a -s "$work/city/city.obj" \
+  -a -s "$work/city/city.png" -a -s "$work/city/labels/000000.label" -a -s "$work/city/labels/000001.label"
+check "city map has a ground region" grep -q '"kind": "ground"' "$work/city/regions.json"
+check "city map has plane segments" test "$(grep -c '"kind": "plane"' "$work/city/regions.json")" -ge 10
+check "city labels: one int32 per point" test "$(stat -c %s "$work/city/labels/000000.label")" -eq $((2083 * 64 * 4))
+check "city: no temporary files left" test -z "$(find "$work/city" -name '.*.tmp.*')"
+expect 0 "city without poses (VIEWPOINT)" -- "$planemap" --quiet city "$work/street/scan_000000.pcd" -o "$work/city1"
+check "city without poses wrote the map" grep -q '"format": "planemap.regions/1"' "$work/city1/regions.json"
+expect 3 "city: missing input" -- "$planemap" city "$work/street/scan_000000.pcd" "$work/missing_scan.pcd" -o "$work/city2"
+check "city: message names the missing file" grep -q "missing_scan.pcd" "$work/err"
+expect 2 "city: bad option" -- "$planemap" city "$work/street/scan_000000.pcd" --bogus -o "$work/city3"
+expect 2 "city: no input" -- "$planemap" city -o "$work/city3"
+printf 'city:\n  merge_max_angle_deg: 0\n' >"$work/city_bad.yaml"
+expect 2 "city: out-of-range config" -- "$planemap" --config "$work/city_bad.yaml" city "$work/street/scan_000000.pcd" -o "$work/city3"
+check "city: message names the parameter" grep -q "merge.max_angle_deg" "$work/err"
+expect 3 "city: poses count mismatch" -- "$planemap" city "$work/street/scan_000000.pcd" --poses "$work/street/poses.txt" -o "$work/city3"
+
 expect 0 "demo" -- "$planemap" demo -o "$work/demo"
 check "demo found regions" test "$(grep -c '"kind": "plane"' "$work/demo/regions.json")" -ge 5
 check "demo wrote every output" test -s "$work/demo/demo.png" -a -s "$work/demo/labels.bin" -a -s "$work/demo/regions.ply" -a -s "$work/demo/scan.ply"
