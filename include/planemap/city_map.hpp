@@ -68,8 +68,9 @@ struct CityMergeSettings {
   /// the two faces of a thin wall never merge.
   double max_angle_deg = 5.0;
   /// Largest distance of the local segment's centroid from the global segment's plane [m], > 0. Below
-  /// the 0.25 m of a recessed window behind its facade, above the few cm of pose and range noise.
-  double max_offset_m = 0.15;
+  /// the 0.15 m of a kerb (sidewalk over road) and the 0.25 m of a recessed window behind its
+  /// facade, above the few cm of pose and range noise.
+  double max_offset_m = 0.1;
   /// Outline proximity [m], > 0: they merge when a point of the local segment, projected on the
   /// global segment's plane, falls in or next to (8-neighbourhood) a square of this side holding a
   /// point of the global segment: outlines that overlap or come within this much of each other

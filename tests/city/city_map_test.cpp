@@ -114,6 +114,21 @@ TEST(CityMap, StreetScanFacadesAndSidewalksAreSegmentsAndGroundIsRecalled) {
     std::sort(counts.rbegin(), counts.rend());
     EXPECT_LE(counts.size() > 1 ? counts[1] : 0U, 5U) << "region " << id << " spans two facade walls";
   }
+  // Nor does a ground region hold both the road and a sidewalk (15 cm above it): at most 2 % of its
+  // points on a second of these faces (ground points in no segment join the largest ground region).
+  std::map<std::int32_t, std::map<std::int32_t, std::size_t>> faces_of_ground;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const GroundTruthFace* face = sim.truth.find_face(cloud.label[i]);
+    if (face == nullptr || r.labels[i] < 0 || !(face->object == "road" || starts_with(face->object, "sidewalk"))) continue;
+    if (find_region(r.local, r.labels[i])->kind == "ground") ++faces_of_ground[r.labels[i]][face->id];
+  }
+  for (const auto& [id, faces] : faces_of_ground) {
+    std::vector<std::size_t> counts;
+    for (const auto& [face, n] : faces) counts.push_back(n);
+    std::sort(counts.rbegin(), counts.rend());
+    EXPECT_LE(counts.size() > 1 ? static_cast<double>(counts[1]) : 0.0, 0.02 * static_cast<double>(counts[0]))
+        << "ground region " << id << " holds " << counts[0] << " and " << counts[1] << " points of two ground faces";
+  }
   const double recall = static_cast<double>(ground_recalled) / static_cast<double>(ground_points);
   std::printf("[ measure  ] street scan: %zu regions, %zu facade/sidewalk faces >= 200 points, worst normal error "
               "%.3f deg, ground recall %.2f %%, %zu facade points in ground regions, %zu obstacle points; total %.1f ms (ground %.1f, planes %.1f, ground "
