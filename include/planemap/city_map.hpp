@@ -62,7 +62,9 @@ struct CityOutlineSettings {
   int min_cells = 4;
 };
 
-/// When a local segment and a global segment are the same surface (step 5).
+/// When a local segment and a global segment are the same surface (step 5). The paper fuses its
+/// local maps into a global one (Sec. IV) without saying when two segments are one; these are ours.
+/// @note Angles in degrees, lengths in metres, in the map frame.
 struct CityMergeSettings {
   /// Largest angle between their normals [deg], in (0, 90). Normals point toward the sensor, so
   /// the two faces of a thin wall never merge.
@@ -81,6 +83,7 @@ struct CityMergeSettings {
 };
 
 /// Every parameter of the city map.
+/// @note Units as in each member's struct: metres, degrees; point counts are counts.
 struct CityMapConfig {
   GroundSegmentationSettings ground;          ///< Step 1.
   PlaneExtractionSettings planes;             ///< Step 2 (Table III).
