@@ -162,7 +162,7 @@ LocalSegment to_local(const PlaneSegment& segment, bool ground, const PointCloud
 
 // Step 3: planes and Mean Shift segments of every ground_sample_stride-th ground point (the ground's
 // planes are few and large; on the street scan, a quarter of the points took this stage from 32 to
-// 13 ms under the same load, with the same road and sidewalk segments), then
+// 13 ms at similar load, and the street test still finds every sidewalk face), then
 // every other ground point joins the first segment whose plane is within ground_planes epsilon and
 // whose cells hold it. Segments steeper than ground.min_normal_z (the foot of a wall that ground
 // segmentation took for ground) are dropped: their points stay ground, in no ground segment.
