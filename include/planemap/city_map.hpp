@@ -73,9 +73,10 @@ struct CityMergeSettings {
   /// the 0.15 m of a kerb (sidewalk over road) and the 0.25 m of a recessed window behind its
   /// facade, above the few cm of pose and range noise.
   double max_offset_m = 0.1;
-  /// Outline proximity [m], > 0: they merge when a point of the local segment, projected on the
-  /// global segment's plane, falls in or next to (8-neighbourhood) a square of this side holding a
-  /// point of the global segment: outlines that overlap or come within this much of each other
+  /// Outline proximity [m], > 0: they merge when an outline cell of the local segment (the mean of
+  /// its points), projected on the global segment's plane, falls in or next to (8-neighbourhood) a
+  /// square of this side holding a cell of the global segment: outlines that overlap or come within
+  /// this much of each other
   /// always merge, up to twice this sometimes. 2 m bridges a door (1.6 m in the simulated street):
   /// an HDL-64E's top laser (+2 deg) sees the wall above a door only from 25 m away, so from nearby
   /// a door cuts a facade in two (Mean Shift, 1 m bandwidth, rightly splits that one scan).
