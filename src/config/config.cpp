@@ -108,6 +108,7 @@ void visit(Visitor& v, CityMapConfig& c) {
   v.field("plane_inlier_distance", c.planes.inlier_distance, "epsilon of the random plane extraction [m]");
   v.field("plane_min_inliers", c.planes.min_inliers, "N: a plane needs more inliers than this");
   v.field("plane_seed", c.planes.seed, "seed of the random plane extraction");
+  v.field("plane_max_failures", c.planes.max_consecutive_failures, "plane extraction stops after this many failed tries in a row");
   v.field("mean_shift_bandwidth", c.segments.mean_shift.bandwidth, "Mean Shift bandwidth: gaps wider split a plane [m]");
   v.field("min_segment_points", c.segments.min_segment_points, "smaller Mean Shift segments are dropped");
   v.field("ground_plane_inlier_distance", c.ground_planes.inlier_distance, "epsilon of the ground's planes (road vs sidewalk) [m]");
