@@ -335,8 +335,8 @@ std::vector<LocalSegment> CityMapper::State::local_segments(const PointCloud& sc
   return locals;
 }
 
-// Same surface: normals within max_angle (both face the sensor), the local centroid on the global
-// plane within max_offset, and outlines within max_gap (bounding boxes first, then the cells).
+// Same surface: normals within max_angle (both face the sensor), the local centroid and 90 % of its
+// cells on the global plane within max_offset, and outlines within max_gap (bounding boxes first).
 bool CityMapper::State::matches(const GlobalSegment& g, const LocalSegment& local) const {
   const CityMergeSettings& m = config.merge;
   if (!g.alive || g.ground != local.ground) return false;
@@ -345,6 +345,11 @@ bool CityMapper::State::matches(const GlobalSegment& g, const LocalSegment& loca
   const Eigen::Vector3d margin = Eigen::Vector3d::Constant(m.max_gap_m);
   const Eigen::AlignedBox3d grown(g.box.min() - margin, g.box.max() + margin);
   if (!grown.intersects(local.box)) return false;
+  // Most of the local segment must lie on the global plane, not only its centroid: a segment that
+  // straddles a kerb (part road, part sidewalk) would otherwise bridge the two.
+  std::size_t off_plane = 0;
+  for (const Sample& sample : local.samples) off_plane += std::abs(g.normal.dot(sample.p) - g.offset) > m.max_offset_m ? 1 : 0;
+  if (static_cast<double>(off_plane) > 0.1 * static_cast<double>(local.samples.size())) return false;
   return touches(g, local);
 }
 

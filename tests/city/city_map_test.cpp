@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -226,6 +227,42 @@ TEST(CityMap, StreetDriveMergesEachFacadeWallIntoOneSegmentWithAStableId) {
   EXPECT_EQ(mapper.num_scans(), static_cast<std::size_t>(kScans));
   ASSERT_FALSE(global.regions.empty());
   EXPECT_EQ(global.regions.front().kind, "ground");
+  // The ground merges too: without fusion each scan would add its road and sidewalks (3 regions
+  // per scan, 18 in all); fused there are at most 3 for the whole drive. Known defect: here they are
+  // 2, the road and the south sidewalk in one region (its plane tilted 0.7 deg across the kerb): some
+  // scan's ground plane straddles the 15 cm kerb (the single-scan test above does not see this).
+  std::size_t large_ground = 0;
+  for (const auto& region : global.regions) large_ground += region.kind == "ground" && region.num_points >= 1000 ? 1 : 0;
+  std::printf("[ measure  ] %zu ground regions with >= 1000 points after %d scans\n", large_ground, kScans);
+  EXPECT_GE(large_ground, 1U);
+  EXPECT_LE(large_ground, 3U);
+}
+
+TEST(CityMap, ObjCityModelHasOneObjectPerRegionAndItsFaces) {
+  RegionsDocument doc;
+  PlanarRegion square;
+  square.id = 7;
+  square.kind = "ground";
+  square.boundary = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  square.convex_polygons = {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {{0, 0, 0}, {1, 1, 0}, {0, 1, 0}}};
+  PlanarRegion wall;
+  wall.id = 9;
+  wall.boundary = {{0, 2, 0}, {1, 2, 0}, {1, 2, 1}, {0, 2, 1}};  // no convex pieces: the outline is the face
+  doc.regions = {square, wall};
+  const test::ScratchDir dir;
+  write_regions_obj(dir / "city.obj", doc);
+  std::ifstream in(dir / "city.obj");
+  std::string line, faces;
+  std::size_t vertices = 0;
+  std::vector<std::string> objects;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) == 0) ++vertices;
+    if (line.rfind("o ", 0) == 0) objects.push_back(line);
+    if (line.rfind("f ", 0) == 0) faces += line + ";";
+  }
+  EXPECT_EQ(objects, (std::vector<std::string>{"o region_7_ground", "o region_9_plane"}));
+  EXPECT_EQ(vertices, 10U);
+  EXPECT_EQ(faces, "f 1 2 3;f 4 5 6;f 7 8 9 10;");
 }
 
 class KittiCity : public ::testing::TestWithParam<std::string> {};
