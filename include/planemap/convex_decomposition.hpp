@@ -44,6 +44,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "planemap/plane_frame.hpp"
 #include "planemap/polygon.hpp"
 
 namespace planemap::geometry {
@@ -83,6 +84,18 @@ struct ConvexDecompositionResult {
 ///       holes touching the boundary at a vertex are handled.
 [[nodiscard]] ConvexDecompositionResult decompose_convex(const Polygon2& polygon,
                                                          const ConvexDecompositionSettings& settings = {});
+
+/// A polygon on a plane, in 3D, with its approximate convex decomposition: what a region keeps.
+struct PlanePolygons {
+  double area = 0.0;                 ///< Of the polygon [m^2].
+  Polygon3 polygon;                  ///< Outer ring and holes, lifted onto the plane.
+  std::vector<Ring3> convex_pieces;  ///< decompose_convex() of the polygon, lifted.
+};
+
+/// Lifts @p polygon (in @p frame's 2D coordinates) and its convex pieces onto the frame's plane.
+/// @throws as decompose_convex().
+[[nodiscard]] PlanePolygons lift_with_convex_pieces(const PlaneFrame& frame, const Polygon2& polygon,
+                                                    const ConvexDecompositionSettings& settings = {});
 
 /// Lien & Amato's straight-line concavity of every vertex of a simple CCW ring: 0 for vertices
 /// on the convex hull, else the distance to the bridge of the vertex's pocket.

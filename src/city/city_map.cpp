@@ -8,6 +8,7 @@
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -222,15 +223,12 @@ void add_outline(PlanarRegion& region, const geometry::PlaneFrame& frame, const 
                                                     .simplify_tolerance = s.simplify_cells * side};
   const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(samples, hull_settings);
   if (hull.empty()) return;
-  const geometry::Polygon2& boundary = hull.boundary();
-  region.area = geometry::area(boundary);
-  const geometry::Polygon3 lifted = geometry::lift(frame, boundary);
-  region.boundary = lifted.outer;
-  region.holes = lifted.holes;
-  const geometry::ConvexDecompositionSettings pieces{.concavity_tolerance = s.concavity_tolerance_m};
-  for (const auto& piece : geometry::decompose_convex(boundary, pieces).pieces) {
-    region.convex_polygons.push_back(geometry::lift(frame, piece));
-  }
+  geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(
+      frame, hull.boundary(), geometry::ConvexDecompositionSettings{.concavity_tolerance = s.concavity_tolerance_m});
+  region.area = lifted.area;
+  region.boundary = std::move(lifted.polygon.outer);
+  region.holes = std::move(lifted.polygon.holes);
+  region.convex_polygons = std::move(lifted.convex_pieces);
 }
 
 PlanarRegion region_header(std::int32_t id, bool ground, const Eigen::Vector3d& normal, double offset,

@@ -451,4 +451,12 @@ std::vector<double> vertex_concavity(const Ring2& ring) {
   return detail::analyse_pockets(ring, 0.0).concavity;
 }
 
+PlanePolygons lift_with_convex_pieces(const PlaneFrame& frame, const Polygon2& polygon, const ConvexDecompositionSettings& settings) {
+  PlanePolygons out;
+  out.area = area(polygon);
+  out.polygon = lift(frame, polygon);
+  for (const Ring2& piece : decompose_convex(polygon, settings).pieces) out.convex_pieces.push_back(lift(frame, piece));
+  return out;
+}
+
 }  // namespace planemap::geometry

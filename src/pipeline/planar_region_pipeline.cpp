@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <utility>
 #include <unordered_map>
 
 #include "planemap/error.hpp"
@@ -66,14 +67,11 @@ void add_polygons(PlanarRegion& region, const std::vector<Eigen::Vector3d>& poin
   const geometry::PlaneFrame frame = geometry::make_plane_frame(region.normal, region.offset, region.centroid);
   const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(frame, points, config.hull);
   if (hull.empty()) return;
-  const geometry::Polygon2& boundary = hull.boundary();
-  region.area = geometry::area(boundary);
-  const geometry::Polygon3 lifted = geometry::lift(frame, boundary);
-  region.boundary = lifted.outer;
-  region.holes = lifted.holes;
-  for (const auto& piece : geometry::decompose_convex(boundary, config.decomposition).pieces) {
-    region.convex_polygons.push_back(geometry::lift(frame, piece));
-  }
+  geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(frame, hull.boundary(), config.decomposition);
+  region.area = lifted.area;
+  region.boundary = std::move(lifted.polygon.outer);
+  region.holes = std::move(lifted.polygon.holes);
+  region.convex_polygons = std::move(lifted.convex_pieces);
 }
 
 }  // namespace
