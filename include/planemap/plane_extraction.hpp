@@ -47,7 +47,8 @@ struct PlaneExtractionSettings {
   int max_consecutive_failures = 100;
   /// Seed check (not in the paper): the RMS distance of the neighbourhood from its own plane must
   /// be at most this [m], and the neighbourhood must spread in two directions (its second singular
-  /// value at least 3 times the smallest), else the try fails before counting inliers; > 0.
+  /// value at least 3 times the smallest and at least inlier_distance / 10, so that duplicate or
+  /// collinear points fix no plane), else the try fails before counting inliers; > 0.
   /// @note Units: metres.
   double max_seed_rms = 0.03;
   /// Refinements (vi): refit on the inliers, collect the inliers of the refitted plane again; >= 1.

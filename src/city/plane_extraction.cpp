@@ -214,7 +214,12 @@ bool try_plane(Search& s, std::uint32_t seed, PlaneExtractionResult& result) {
   }
   // (ii) the model plane of the neighbourhood (Eq. 3), if it is a plane at all.
   const PlaneFit seed_fit = fit_plane(s.set.points, s.neighbours);
-  if (seed_fit.sigma_min > s.settings.max_seed_rms || seed_fit.sigma_mid < 3.0 * seed_fit.sigma_min) return false;
+  // Spread in two directions, also in absolute terms: duplicate or collinear points (all sigmas 0)
+  // fix no plane.
+  if (seed_fit.sigma_min > s.settings.max_seed_rms || seed_fit.sigma_mid < 3.0 * seed_fit.sigma_min ||
+      seed_fit.sigma_mid < 0.1 * s.settings.inlier_distance) {
+    return false;
+  }
   // (iii) its inliers among the remaining points; accept when more than N.
   collect_inliers(s.set, s.grid, s.removed, seed_fit, s.settings.inlier_distance, s.inliers);
   if (s.inliers.size() <= s.settings.min_inliers) return false;
