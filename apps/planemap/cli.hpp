@@ -30,13 +30,6 @@ void add_regions_command(CLI::App& app, Context& context);
 void add_evaluate_command(CLI::App& app, Context& context);
 void add_city_command(CLI::App& app, Context& context);
 
-/// The planar-region pipeline over a sequence of scans: the last result and every scan's labels.
-struct RegionsRun {
-  PlanarRegionResult result;
-  std::vector<std::int32_t> labels;  ///< Concatenated over the scans, in input order.
-};
-[[nodiscard]] RegionsRun run_regions(PlanarRegionPipeline& pipeline, const std::vector<PointCloud>& clouds,
-                                     const std::vector<Eigen::Isometry3d>& poses, bool quiet);
 /// The PNG of a result: the cloud (cropped to the bounding box when the pipeline used one) coloured
 /// by region, with the regions' polygons.
 [[nodiscard]] Image render_regions(const PointCloud& cloud, const std::vector<std::int32_t>& labels,

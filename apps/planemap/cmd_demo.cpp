@@ -41,13 +41,13 @@ void add_demo_command(CLI::App& app, Context& context) {
       regions_config.box.max_corner = terrain.max();
     }
     PlanarRegionPipeline pipeline(regions_config);
-    const RegionsRun run = run_regions(pipeline, clouds, {}, true);
+    const PlanarRegionSequenceResult run = update_sequence(pipeline, clouds);
     const std::vector<std::int32_t> last_labels(run.labels.end() - static_cast<std::ptrdiff_t>(cloud.size()), run.labels.end());
-    write_regions(output / "regions.json", run.result.document);
+    write_regions(output / "regions.json", run.last.document);
     write_labels(output / "labels.bin", run.labels);
-    write_regions_ply(output / "regions.ply", run.result.document);
+    write_regions_ply(output / "regions.ply", run.last.document);
     write_cloud(output / "scan.ply", cloud);
-    write_png(output / "demo.png", render_regions(cloud, last_labels, run.result.document, regions_config, context.config.render));
+    write_png(output / "demo.png", render_regions(cloud, last_labels, run.last.document, regions_config, context.config.render));
     if (context.quiet) return;
     std::cout << "planemap demo: scene '" << to_string(simulation.config.scene) << "' seen by the "
               << to_string(simulation.config.sensor) << " sensor\n"
@@ -57,7 +57,7 @@ void add_demo_command(CLI::App& app, Context& context) {
               << simulation.truth.objects.size() << " non-planar objects\n"
               << "  wrote:       " << (output / "regions.json").string() << ", labels.bin, regions.ply, scan.ply,"
               << " scan_000000.pcd, ground_truth.json, demo.png\n";
-    print_regions_summary(run.result, clouds.size(), cloud.size() * clouds.size());
+    print_regions_summary(run.last, clouds.size(), cloud.size() * clouds.size());
     std::cout
               << "  total:       " << static_cast<int>(elapsed_ms(start)) << " ms\n";
   });

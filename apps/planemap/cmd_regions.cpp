@@ -40,18 +40,6 @@ void print_regions_summary(const PlanarRegionResult& result, std::size_t scans, 
   std::cout << "\n";
 }
 
-RegionsRun run_regions(PlanarRegionPipeline& pipeline, const std::vector<PointCloud>& clouds,
-                       const std::vector<Eigen::Isometry3d>& poses, bool quiet) {
-  RegionsRun run;
-  Progress progress("regions", clouds.size(), quiet);
-  for (std::size_t i = 0; i < clouds.size(); ++i) {
-    run.result = pipeline.update(clouds[i], poses.empty() ? Eigen::Isometry3d::Identity() : poses[i]);
-    run.labels.insert(run.labels.end(), run.result.labels.begin(), run.result.labels.end());
-    progress.advance();
-  }
-  return run;
-}
-
 void add_regions_command(CLI::App& app, Context& context) {
   auto* command = app.add_subcommand("regions", "Planar regions (concave hulls + convex polygons) from scans");
   static RegionsOptions options;
@@ -92,8 +80,9 @@ void add_regions_command(CLI::App& app, Context& context) {
       }
     }
     PlanarRegionPipeline pipeline(context.config.regions);
-    const RegionsRun run = run_regions(pipeline, clouds, poses, context.quiet);
-    const PlanarRegionResult& result = run.result;
+    Progress progress("regions", clouds.size(), context.quiet);
+    const PlanarRegionSequenceResult run = update_sequence(pipeline, clouds, poses, [&] { progress.advance(); });
+    const PlanarRegionResult& result = run.last;
     write_regions(options.output, result.document);
     if (!options.labels_out.empty()) write_labels(options.labels_out, run.labels);
     if (!options.octomap.empty()) pipeline.map().write_octomap(options.octomap);

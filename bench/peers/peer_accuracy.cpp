@@ -55,15 +55,10 @@ void run_planemap(SceneKind scene, const Simulation& sim, const PlanarRegionConf
   const auto start = std::chrono::steady_clock::now();
   PlanarRegionPipeline pipeline(config);
   std::vector<PointCloud> clouds;
-  std::vector<std::int32_t> labels;
-  PlanarRegionResult result;
-  for (const auto& scan : sim.scans) {
-    result = pipeline.update(scan.cloud);
-    clouds.push_back(scan.cloud);
-    labels.insert(labels.end(), result.labels.begin(), result.labels.end());
-  }
+  for (const auto& scan : sim.scans) clouds.push_back(scan.cloud);
+  const PlanarRegionSequenceResult run = update_sequence(pipeline, clouds);
   const double ms = ms_since(start);
-  print_line("planemap", scene, evaluate_regions(result.document, clouds, labels, sim.truth, test_settings(config)), ms);
+  print_line("planemap", scene, evaluate_regions(run.last.document, clouds, run.labels, sim.truth, test_settings(config)), ms);
 }
 
 void run_pcl(const std::string& method, SceneKind scene, const Simulation& sim, const PlanarRegionConfig& config,

@@ -5,6 +5,7 @@
 /// polygons, updated scan after scan.
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -71,5 +72,18 @@ class PlanarRegionPipeline {
   OccupancyMap map_;
   RegionGrower grower_;
 };
+
+/// The pipeline over a sequence of scans: the last update's regions and every scan's labels.
+struct PlanarRegionSequenceResult {
+  PlanarRegionResult last;            ///< The result of the last update (its labels: the last scan's).
+  std::vector<std::int32_t> labels;   ///< Every scan's labels as of its own update, concatenated in input order.
+};
+
+/// Feeds @p clouds to @p pipeline in order, cloud i at @p T_map_clouds[i] (identity for all when
+/// empty), calling @p after_each (if set) after each update, e.g. for a progress bar.
+/// @throws InvalidArgument when T_map_clouds is neither empty nor one per cloud; as update().
+[[nodiscard]] PlanarRegionSequenceResult update_sequence(PlanarRegionPipeline& pipeline, const std::vector<PointCloud>& clouds,
+                                                         const std::vector<Eigen::Isometry3d>& T_map_clouds = {},
+                                                         const std::function<void()>& after_each = {});
 
 }  // namespace planemap

@@ -181,4 +181,20 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
   return result;
 }
 
+PlanarRegionSequenceResult update_sequence(PlanarRegionPipeline& pipeline, const std::vector<PointCloud>& clouds,
+                                           const std::vector<Eigen::Isometry3d>& T_map_clouds,
+                                           const std::function<void()>& after_each) {
+  if (!T_map_clouds.empty() && T_map_clouds.size() != clouds.size()) {
+    throw InvalidArgument("planar regions: " + std::to_string(T_map_clouds.size()) + " poses for " +
+                          std::to_string(clouds.size()) + " clouds (give one per cloud, or none)");
+  }
+  PlanarRegionSequenceResult sequence;
+  for (std::size_t i = 0; i < clouds.size(); ++i) {
+    sequence.last = pipeline.update(clouds[i], T_map_clouds.empty() ? Eigen::Isometry3d::Identity() : T_map_clouds[i]);
+    sequence.labels.insert(sequence.labels.end(), sequence.last.labels.begin(), sequence.last.labels.end());
+    if (after_each) after_each();
+  }
+  return sequence;
+}
+
 }  // namespace planemap

@@ -44,13 +44,10 @@ TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
   config.box = terrain_box(sim.truth);
   PlanarRegionPipeline pipeline(config);
   std::vector<PointCloud> clouds;
-  std::vector<std::int32_t> labels;
-  PlanarRegionResult result;
-  for (const auto& scan : sim.scans) {
-    result = pipeline.update(scan.cloud);
-    clouds.push_back(scan.cloud);
-    labels.insert(labels.end(), result.labels.begin(), result.labels.end());
-  }
+  for (const auto& scan : sim.scans) clouds.push_back(scan.cloud);
+  const PlanarRegionSequenceResult run = update_sequence(pipeline, clouds);
+  const PlanarRegionResult& result = run.last;
+  const std::vector<std::int32_t>& labels = run.labels;
   RegionEvaluationSettings settings;
   settings.sample_spacing = 0.02;  // 4 samples per 2 cm node: plenty for area fractions
   settings.observed_region = Eigen::AlignedBox3d(config.box.min_corner, config.box.max_corner);  // what the pipeline saw

@@ -151,5 +151,23 @@ TEST(PlanarRegionPipeline, InconsistentCloudsAndParametersAreRejected) {
   EXPECT_THROW((void)pipeline.update(broken), InvalidArgument);
 }
 
+TEST(PlanarRegionPipeline, SequenceConcatenatesEveryScansLabelsAndChecksThePoses) {
+  const std::vector<PointCloud> clouds = {floor_and_step(1), floor_and_step(2)};
+  PlanarRegionPipeline one_by_one;
+  const PlanarRegionResult first = one_by_one.update(clouds[0]);
+  const PlanarRegionResult second = one_by_one.update(clouds[1]);
+  PlanarRegionPipeline pipeline;
+  int calls = 0;
+  const PlanarRegionSequenceResult run = update_sequence(pipeline, clouds, {}, [&] { ++calls; });
+  EXPECT_EQ(calls, 2);
+  std::vector<std::int32_t> expected = first.labels;
+  expected.insert(expected.end(), second.labels.begin(), second.labels.end());
+  EXPECT_EQ(run.labels, expected);
+  EXPECT_EQ(run.last.labels, second.labels);
+  ASSERT_EQ(run.last.document.regions.size(), second.document.regions.size());
+  PlanarRegionPipeline other;
+  EXPECT_THROW((void)update_sequence(other, clouds, {Eigen::Isometry3d::Identity()}), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace planemap
