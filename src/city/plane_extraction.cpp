@@ -4,12 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <limits>
 #include <random>
 #include <string>
-#include <utility>
-#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
@@ -99,70 +96,24 @@ void seed_neighbourhood(const KdTree& tree, const WorkSet& set, const std::vecto
   }
 }
 
-// The work set binned into cubes of 8 epsilon, each with the bounding box of its points. An inlier
-// search visits only the cubes that the slab |n . (p - c)| <= epsilon can reach, instead of every
-// remaining point: most tries fail, and each failure used to cost a pass over all points.
-class SlabGrid {
- public:
-  SlabGrid(const std::vector<Eigen::Vector3f>& points, double epsilon) : order_(points.size()) {
-    const double side = 8.0 * epsilon;
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const auto field = [&](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / side)) + (1 << 20)) & 0x1FFFFFU; };
-      keyed[i] = {field(points[i].x()) | (field(points[i].y()) << 21) | (field(points[i].z()) << 42), static_cast<std::uint32_t>(i)};
-    }
-    std::sort(keyed.begin(), keyed.end());
-    for (std::size_t k = 0; k < keyed.size(); ++k) {
-      order_[k] = keyed[k].second;
-      const Eigen::Vector3f& p = points[keyed[k].second];
-      if (k == 0 || keyed[k].first != keyed[k - 1].first) cells_.push_back({static_cast<std::uint32_t>(k), 0, p, p});
-      Cell& cell = cells_.back();
-      cell.end = static_cast<std::uint32_t>(k + 1);
-      cell.low = cell.low.cwiseMin(p);
-      cell.high = cell.high.cwiseMax(p);
-    }
-  }
-
-  /// Calls @p visit(i) for the points of every cube whose box the slab around the plane reaches.
-  template <class Visit>
-  void for_each_near_plane(const Eigen::Vector3f& n, const Eigen::Vector3f& c, float epsilon, Visit&& visit) const {
-    const Eigen::Vector3f abs_n = n.cwiseAbs();
-    for (const Cell& cell : cells_) {
-      const Eigen::Vector3f centre = 0.5F * (cell.low + cell.high);
-      const float reach = 0.5F * abs_n.dot(cell.high - cell.low);  // the box's half-extent along n
-      if (std::abs(n.dot(centre - c)) > epsilon + reach + 1e-4F) continue;
-      for (std::uint32_t k = cell.begin; k < cell.end; ++k) visit(order_[k]);
-    }
-  }
-
- private:
-  struct Cell {
-    std::uint32_t begin, end;  // its points: order_[begin .. end)
-    Eigen::Vector3f low, high;
-  };
-  std::vector<std::uint32_t> order_;
-  std::vector<Cell> cells_;
-};
-
-// Step (iii): the remaining points within epsilon of the plane (float, as the points are), ascending.
-void collect_inliers(const WorkSet& set, const SlabGrid& grid, const std::vector<char>& removed, const PlaneFit& fit,
+// Step (iii): the remaining points within epsilon of the plane (float, as the points are).
+void collect_inliers(const WorkSet& set, const std::vector<std::uint32_t>& pool, const PlaneFit& fit,
                      double epsilon, std::vector<std::uint32_t>& out) {
   const Eigen::Vector3f n = fit.normal.cast<float>();
   const Eigen::Vector3f c = fit.centroid.cast<float>();
   const auto eps = static_cast<float>(epsilon);
   out.clear();
-  grid.for_each_near_plane(n, c, eps, [&](std::uint32_t i) {
-    if (removed[i] == 0 && std::abs(n.dot(set.points[i] - c)) <= eps) out.push_back(i);
-  });
-  std::sort(out.begin(), out.end());
+  for (const std::uint32_t i : pool) {
+    if (std::abs(n.dot(set.points[i] - c)) <= eps) out.push_back(i);
+  }
 }
 
 // Steps (iv)-(vi): refit on the inliers and collect again; the final model is fitted to S_j.
-PlaneFit refine_plane(const WorkSet& set, const SlabGrid& grid, const std::vector<char>& removed, PlaneFit fit,
+PlaneFit refine_plane(const WorkSet& set, const std::vector<std::uint32_t>& pool, PlaneFit fit,
                       const PlaneExtractionSettings& s, std::vector<std::uint32_t>& inliers) {
   for (int r = 0; r < s.refine_iterations && inliers.size() > s.min_inliers; ++r) {
     fit = fit_plane(set.points, inliers);
-    collect_inliers(set, grid, removed, fit, s.inlier_distance, inliers);
+    collect_inliers(set, pool, fit, s.inlier_distance, inliers);
   }
   if (inliers.size() > s.min_inliers) fit = fit_plane(set.points, inliers);
   return fit;
@@ -196,7 +147,6 @@ void remove_inliers(const std::vector<std::uint32_t>& inliers, std::vector<char>
 struct Search {
   const WorkSet& set;
   const KdTree& tree;
-  const SlabGrid& grid;
   const PlaneExtractionSettings& settings;
   const Eigen::Vector3d& viewpoint;
   std::vector<std::uint32_t> pool;  ///< Remaining points, ascending.
@@ -221,10 +171,10 @@ bool try_plane(Search& s, std::uint32_t seed, PlaneExtractionResult& result) {
     return false;
   }
   // (iii) its inliers among the remaining points; accept when more than N.
-  collect_inliers(s.set, s.grid, s.removed, seed_fit, s.settings.inlier_distance, s.inliers);
+  collect_inliers(s.set, s.pool, seed_fit, s.settings.inlier_distance, s.inliers);
   if (s.inliers.size() <= s.settings.min_inliers) return false;
   // (iv)-(vi) the final model from the inliers; (vii) remove them.
-  const PlaneFit fit = refine_plane(s.set, s.grid, s.removed, seed_fit, s.settings, s.inliers);
+  const PlaneFit fit = refine_plane(s.set, s.pool, seed_fit, s.settings, s.inliers);
   if (s.inliers.size() <= s.settings.min_inliers) return false;
   result.planes.push_back(make_plane(s.set, fit, s.inliers, s.viewpoint));
   remove_inliers(s.inliers, s.removed, s.pool);
@@ -261,8 +211,7 @@ PlaneExtractionResult extract_planes(const std::vector<Eigen::Vector3f>& points,
   }
   const PointsAdaptor adaptor{set.points};
   const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  const SlabGrid grid(set.points, settings.inlier_distance);
-  Search search{set, tree, grid, settings, viewpoint, {}, std::vector<char>(set.points.size(), 0), {}, {}};
+  Search search{set, tree, settings, viewpoint, {}, std::vector<char>(set.points.size(), 0), {}, {}};
   search.pool.resize(set.points.size());
   for (std::size_t i = 0; i < search.pool.size(); ++i) search.pool[i] = static_cast<std::uint32_t>(i);
   std::mt19937_64 rng(settings.seed);
