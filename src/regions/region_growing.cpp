@@ -106,51 +106,47 @@ class KeyIndex {
   /// Offsets that stay inside the key's brick (most of them) skip the brick lookup entirely.
   template <class Visit>
   void for_each(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets, Visit&& visit) const {
-    constexpr int kMask = (1 << kBrickShift) - 1;
-    const std::int32_t brick = bricks_.find(pack_key(brick_of(key)));
-    const std::int32_t* cells = brick < 0 ? nullptr : cells_.data() + static_cast<std::size_t>(brick) * kBrickCells;
-    const int lx = key.x() & kMask, ly = key.y() & kMask, lz = key.z() & kMask;
+    const Around centre = around(key);
     for (const auto& offset : offsets) {
-      const int x = lx + offset.x(), y = ly + offset.y(), z = lz + offset.z();
-      std::int32_t node;
-      if (((x | y | z) & ~kMask) == 0) {  // all three inside the brick
-        node = cells == nullptr ? -1 : cells[x | (y << kBrickShift) | (z << (2 * kBrickShift))];
-      } else {
-        node = find(key + offset);
-      }
-      if (node >= 0) visit(node);
+      if (const std::int32_t node = find_near(centre, key, offset); node >= 0) visit(node);
     }
   }
 
   /// Calls @p visit(node index) for each key of the box [@p low, @p high] that holds a node.
   template <class Visit>
   void for_each_in_box(const Eigen::Vector3i& low, const Eigen::Vector3i& high, Visit&& visit) const {
-    constexpr int kMask = (1 << kBrickShift) - 1;
-    const std::int32_t brick = bricks_.find(pack_key(brick_of(low)));
-    const std::int32_t* cells = brick < 0 ? nullptr : cells_.data() + static_cast<std::size_t>(brick) * kBrickCells;
-    const int lx = low.x() & kMask, ly = low.y() & kMask, lz = low.z() & kMask;
+    const Around corner = around(low);
     for (int dz = 0; dz <= high.z() - low.z(); ++dz)
       for (int dy = 0; dy <= high.y() - low.y(); ++dy)
         for (int dx = 0; dx <= high.x() - low.x(); ++dx) {
-          const int x = lx + dx, y = ly + dy, z = lz + dz;
-          std::int32_t node;
-          if (((x | y | z) & ~kMask) == 0) {
-            node = cells == nullptr ? -1 : cells[x | (y << kBrickShift) | (z << (2 * kBrickShift))];
-          } else {
-            node = find(low + Eigen::Vector3i(dx, dy, dz));
-          }
-          if (node >= 0) visit(node);
+          if (const std::int32_t node = find_near(corner, low, Eigen::Vector3i(dx, dy, dz)); node >= 0) visit(node);
         }
   }
 
  private:
   static constexpr int kBrickShift = 2;
+  static constexpr int kMask = (1 << kBrickShift) - 1;
   static constexpr std::size_t kBrickCells = std::size_t{1} << (3 * kBrickShift);
+  // The brick of a key and the key's place in it, for lookups of the keys around it.
+  struct Around {
+    const std::int32_t* cells;  // the brick's array, nullptr when it holds no node
+    int x, y, z;
+  };
+  [[nodiscard]] Around around(const Eigen::Vector3i& key) const {
+    const std::int32_t brick = bricks_.find(pack_key(brick_of(key)));
+    return {brick < 0 ? nullptr : cells_.data() + static_cast<std::size_t>(brick) * kBrickCells, key.x() & kMask,
+            key.y() & kMask, key.z() & kMask};
+  }
+  // The node at key + offset: read from the key's brick when it lies inside it, else found.
+  [[nodiscard]] std::int32_t find_near(const Around& a, const Eigen::Vector3i& key, const Eigen::Vector3i& offset) const {
+    const int x = a.x + offset.x(), y = a.y + offset.y(), z = a.z + offset.z();
+    if (((x | y | z) & ~kMask) != 0) return find(key + offset);
+    return a.cells == nullptr ? -1 : a.cells[x | (y << kBrickShift) | (z << (2 * kBrickShift))];
+  }
   static Eigen::Vector3i brick_of(const Eigen::Vector3i& key) {
     return {key.x() >> kBrickShift, key.y() >> kBrickShift, key.z() >> kBrickShift};
   }
   static std::size_t cell_in_brick(const Eigen::Vector3i& key) {
-    constexpr int kMask = (1 << kBrickShift) - 1;
     return static_cast<std::size_t>((key.x() & kMask) | ((key.y() & kMask) << kBrickShift) | ((key.z() & kMask) << (2 * kBrickShift)));
   }
   // Two passes: number the bricks, then fill their cells, so the dense arrays are allocated once.
