@@ -43,13 +43,16 @@ planemap_add_layer(regions PUBLIC_DEPS planemap::common PRIVATE_DEPS nlohmann_js
 planemap_add_layer(render PUBLIC_DEPS planemap::common planemap::regions PRIVATE_DEPS PNG::PNG)
 # pipeline: the planar-region pipeline (filters -> map -> growing -> polygons), scan after scan.
 planemap_add_layer(pipeline PUBLIC_DEPS planemap::map planemap::geometry planemap::regions)
+# navigable: navigable space (planar leaves merged within slope and step limits), the Delaunay
+# obstacle mesh and a traversability grid, from the occupancy map's leaves.
+planemap_add_layer(navigable PUBLIC_DEPS planemap::map planemap::geometry planemap::regions PRIVATE_DEPS CGAL::CGAL)
 # evaluation: accuracy of regions against the simulator's ground truth (tests, benchmarks, users).
-planemap_add_layer(evaluation PUBLIC_DEPS planemap::sim planemap::regions planemap::geometry)
+planemap_add_layer(evaluation PUBLIC_DEPS planemap::sim planemap::regions planemap::geometry planemap::navigable)
 # city: Velodyne ground plane from ring geometry, random plane extraction, Mean Shift segments,
 # local and global city maps.
 planemap_add_layer(city PUBLIC_DEPS planemap::common planemap::geometry planemap::regions PRIVATE_DEPS nanoflann::nanoflann)
 # config: all parameters as one YAML document (planemap config / --config).
-planemap_add_layer(config PUBLIC_DEPS planemap::sim planemap::render planemap::pipeline planemap::city PRIVATE_DEPS yaml-cpp)
+planemap_add_layer(config PUBLIC_DEPS planemap::sim planemap::render planemap::pipeline planemap::city planemap::navigable PRIVATE_DEPS yaml-cpp)
 
 add_library(planemap_core INTERFACE)
 add_library(planemap::core ALIAS planemap_core)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "planemap/city_map.hpp"
+#include "planemap/navigable_space.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 #include "planemap/render.hpp"
 #include "planemap/simulate.hpp"
@@ -19,6 +20,7 @@ struct PlanemapConfig {
   PlanarRegionConfig regions;  ///< Sections filters, map, growing, polygons.
   RenderSettings render;
   CityMapConfig city;          ///< Section city (`planemap city`).
+  NavigableSpaceConfig navigable;  ///< Section navigable (`planemap navigable`).
 };
 
 /// The YAML text of @p config, one commented line per parameter (units and meaning).

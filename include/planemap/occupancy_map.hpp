@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -95,6 +96,16 @@ struct MapNode {
   std::uint32_t plane_inliers = 0;                     ///< kRansac: reservoir points within ransac_inlier_distance of the plane.
 };
 
+/// The point statistics of one occupied node: what a plane fit over several nodes needs (a
+/// lighter snapshot than MapNode: no normal, no eigen decomposition).
+struct NodeStatistics {
+  Eigen::Vector3i key = Eigen::Vector3i::Zero();
+  std::uint32_t point_count = 0;                         ///< > 0.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        ///< [m], map frame.
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< Population (1/n) [m^2].
+  Eigen::Vector3d view_sum = Eigen::Vector3d::Zero();    ///< Sum of unit vectors point -> sensor (orients normals).
+};
+
 /// What one insert() did.
 struct InsertStats {
   std::size_t hits = 0;          ///< Points within max_range (surface samples; hit cells are updated once per scan).
@@ -165,6 +176,8 @@ class OccupancyMap {
   void for_each_occupied(const std::function<void(const Eigen::Vector3i&, float)>& f) const;
   /// Calls f(node) for every occupied cell, with its surface statistics.
   void for_each_occupied_node(const std::function<void(const MapNode&)>& f) const;
+  /// Calls f(statistics) for every occupied cell holding points, block by block.
+  void for_each_occupied_statistics(const std::function<void(const NodeStatistics&)>& f) const;
   /// Keys of all occupied cells (unordered).
   [[nodiscard]] std::vector<Eigen::Vector3i> occupied_cells() const;
   /// Occupied cells whose centre is within @p radius of @p center_map (unordered). Blocks that are
@@ -195,6 +208,11 @@ class OccupancyMap {
  private:
   std::unique_ptr<map_internal::MapStorage> storage_;
 };
+
+/// Float map coordinates keep 1/16 of a cell up to 2^19 cells from the map origin (10.5 km at
+/// 2 cm); pipelines check their points and sensor origin with this before inserting.
+/// @throws InvalidArgument, starting with @p context and naming @p what, when @p point_map is farther.
+void require_near_map_origin(const Eigen::Vector3d& point_map, double resolution, const std::string& context, const std::string& what);
 
 /// Log-odds of a probability, log(p / (1 - p)), in float as OctoMap stores it.
 [[nodiscard]] float probability_to_log_odds(double probability) noexcept;

@@ -123,6 +123,29 @@ void visit(Visitor& v, CityMapConfig& c) {
   v.field("merge_max_gap_m", c.merge.max_gap_m, "global merge: outlines this close merge [m]");
 }
 
+// Navigable space (`planemap navigable`): a wheeled robot's limits and the leaf tests.
+template <typename Visitor>
+void visit(Visitor& v, NavigableSpaceConfig& c) {
+  v.field("resolution", c.map.resolution, "map cell = finest leaf [m]");
+  v.field("max_range", c.map.max_range, "farther points are not hits [m]");
+  v.field("leaf_levels", c.leaf_levels, "top leaves are 2^leaf_levels cells wide");
+  v.field("max_plane_mse", c.max_plane_mse, "sigma of eq. 3: planar leaves have a smaller MSE [m^2]");
+  v.field("max_cell_distance", c.max_cell_distance, "planar leaves also have every cell mean this close to the plane [m]");
+  v.field("min_leaf_points", c.min_leaf_points, "fewer points: the leaf is sparse");
+  v.field("min_leaf_spread", c.min_leaf_spread, "second-direction spread / leaf edge below which a leaf is a line");
+  v.field("max_slope_deg", c.max_slope_deg, "steepest drivable surface [deg]");
+  v.field("max_step_height", c.max_step_height, "highest step between neighbouring leaves [m]");
+  v.field("face_tolerance", c.face_tolerance, "cut polygons meet when they reach the shared face within this [m]");
+  v.field("min_space_area", c.min_space_area, "smaller flat spaces are obstacle tops [m^2]");
+  v.field("sparse_obstacle_height", c.sparse_obstacle_height, "sparse leaves reaching this high are obstacles [m]");
+  v.field("mesh_max_edge", c.mesh_max_edge, "obstacle-mesh triangles with longer edges are dropped [m]");
+  v.field("mesh_min_angle_deg", c.mesh_min_angle_deg, "obstacle-mesh triangles with a smaller angle are dropped [deg]");
+  v.field("alpha_radius", c.hull.alpha_radius, "alpha radius of each space's boundary [m]");
+  v.field("concavity_tolerance", c.decomposition.concavity_tolerance, "Lien-Amato tau of the convex pieces [m]");
+  v.field("grid_resolution", c.grid_resolution, "traversability grid cell [m]");
+  v.field("robot_height", c.robot_height, "obstacles higher above the ground do not block the grid [m]");
+}
+
 template <typename Visitor>
 void visit_sections(Visitor& v, PlanemapConfig& c) {
   v.section("simulation", c.simulation);
@@ -136,6 +159,7 @@ void visit_sections(Visitor& v, PlanemapConfig& c) {
   v.section("polygons", polygons);
   v.section("render", c.render);
   v.section("city", c.city);
+  v.section("navigable", c.navigable);
 }
 
 // ---- enum <-> text ----

@@ -430,6 +430,33 @@ void OccupancyMap::for_each_occupied_node(const std::function<void(const MapNode
   }
 }
 
+void OccupancyMap::for_each_occupied_statistics(const std::function<void(const NodeStatistics&)>& f) const {
+  const MapStorage& s = *storage_;
+  NodeStatistics statistics;
+  for (const auto& block : s.table.blocks) {
+    map_internal::for_each_bit(block->occupied, [&](int cell) {
+      const Surface* surface = find_surface(s.surfaces, *block, cell);
+      if (surface == nullptr || surface->all.count == 0) return;
+      statistics.key = map_internal::key_of(block->coord, cell);
+      statistics.point_count = surface->all.count;
+      statistics.mean = (statistics.key.cast<double>().array() + 0.5).matrix() * s.config.resolution + surface->all.mean();
+      statistics.covariance = surface->all.covariance();
+      statistics.view_sum = surface->view_sum.cast<double>();
+      f(statistics);
+    });
+  }
+}
+
+void require_near_map_origin(const Eigen::Vector3d& point_map, double resolution, const std::string& context, const std::string& what) {
+  // Checked in double, before a float cast could hide it.
+  const double limit = std::ldexp(resolution, 19);
+  if (point_map.cwiseAbs().maxCoeff() < limit) return;
+  throw InvalidArgument(context + ": " + what + " at (" + std::to_string(point_map.x()) + ", " + std::to_string(point_map.y()) + ", " +
+                        std::to_string(point_map.z()) + ") m in the map frame is beyond " + std::to_string(limit) +
+                        " m (2^19 cells) from the map origin, where float map coordinates lose the cell size; "
+                        "give a T_map_cloud that brings the scan near the map origin (e.g. minus its UTM origin)");
+}
+
 std::vector<Eigen::Vector3i> OccupancyMap::occupied_cells() const {
   std::vector<Eigen::Vector3i> keys;
   keys.reserve(storage_->num_occupied);

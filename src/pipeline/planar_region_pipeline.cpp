@@ -41,18 +41,6 @@ std::vector<SurfaceNode> surface_nodes(const OccupancyMap& map) {
   return nodes;
 }
 
-// Float map coordinates keep 1/16 of a cell up to 2^19 cells from the map origin (and the node index
-// packs +-2^20 cells): farther, cells would merge and alias. Checked in double, before the float cast
-// could hide it.
-void require_near_map_origin(const Eigen::Vector3d& p, const char* what, double resolution) {
-  const double limit = std::ldexp(resolution, 19);
-  if (p.cwiseAbs().maxCoeff() < limit) return;
-  throw InvalidArgument("planar regions: " + std::string(what) + " at (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
-                        ", " + std::to_string(p.z()) + ") m in the map frame is beyond " + std::to_string(limit) +
-                        " m (2^19 cells) from the map origin, where float map coordinates lose the cell size; "
-                        "give a T_map_cloud that brings the scan near the map origin (e.g. minus its UTM origin)");
-}
-
 struct KeyHash {
   std::size_t operator()(const Eigen::Vector3i& k) const noexcept {
     return static_cast<std::size_t>(k.x()) * 73856093U ^ static_cast<std::size_t>(k.y()) * 19349663U ^
@@ -130,11 +118,11 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
   points_map.reserve(kept.size());
   for (const std::size_t i : kept) {
     const Eigen::Vector3d p = T_map_points * cloud.points[i].cast<double>();
-    require_near_map_origin(p, "a point", config_.map.resolution);
+    require_near_map_origin(p, config_.map.resolution, "planar regions", "a point");
     points_map.push_back(p.cast<float>());
   }
   const Eigen::Vector3d sensor_map = T_map_points * cloud.sensor_origin();  // like the points, relative to origin
-  require_near_map_origin(sensor_map, "the sensor", config_.map.resolution);
+  require_near_map_origin(sensor_map, config_.map.resolution, "planar regions", "the sensor");
   if (!points_map.empty()) (void)map_.insert(points_map, sensor_map.cast<float>());
   timings["map"] = ms_since(stage);
 

@@ -1,0 +1,93 @@
+// Navigable space (issue 5): accuracy on the simulated scenes against ground truth, and the time of
+// planes + merging + obstacle mesh (the map insert excluded) per 120k-point scan, with each stage's share.
+//
+//   build/ci/bench/planemap_navigable_bench --benchmark_min_time=2s     (Google Benchmark, medians)
+//   build/ci/bench/planemap_navigable_bench --accuracy                    (prints the accuracy table)
+
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+
+#include "planemap/navigable_evaluation.hpp"
+#include "planemap/navigable_space.hpp"
+#include "planemap/simulate.hpp"
+
+namespace {
+
+using namespace planemap;
+
+struct Scene {
+  SceneKind kind;
+  SensorKind sensor;
+};
+
+const std::map<std::string, Scene>& scenes() {
+  static const std::map<std::string, Scene> all{{"mixed", {SceneKind::kMixed, SensorKind::kSpinningLidar}},
+                                                {"room", {SceneKind::kRoom, SensorKind::kSpinningLidar}},
+                                                {"street", {SceneKind::kStreet, SensorKind::kVelodyneHdl64}}};
+  return all;
+}
+
+Simulation simulate_scene(const Scene& scene) {
+  SimulationConfig config;
+  config.scene = scene.kind;
+  config.sensor = scene.sensor;
+  return simulate(config);
+}
+
+void print_accuracy() {
+  std::printf("%-7s %7s %9s %9s %9s %9s %9s  %s\n", "scene", "points", "coverage", "on_drive", "on_obst", "nothing", "spaces", "obstacles within 2 cm (min, worst object)");
+  for (const auto& [name, scene] : scenes()) {
+    const Simulation sim = simulate_scene(scene);
+    NavigableSpacePipeline pipeline;
+    const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
+    std::vector<PointCloud> clouds{sim.scans[0].cloud};
+    const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, clouds);
+    double worst = 1.0;
+    std::string worst_name;
+    for (const ObstacleScore& o : e.obstacles)
+      if (o.within_distance < worst) worst = o.within_distance, worst_name = o.name;
+    std::printf("%-7s %7zu %8.2f%% %8.2f%% %8.2f%% %8.2f%% %9zu  %.2f%% (%s)\n", name.c_str(), sim.scans[0].cloud.size(), 100 * e.coverage,
+                100 * e.on_drivable, 100 * e.on_obstacle, 100 * e.over_nothing, update.result.spaces.size(), 100 * worst, worst_name.c_str());
+    for (const ObstacleScore& o : e.obstacles) std::printf("    %-28s %7zu points %6.2f%%\n", o.name.c_str(), o.points, 100 * o.within_distance);
+    std::printf("    timings (ms):");
+    for (const auto& [stage, ms] : update.result.document.timings_ms) std::printf(" %s %.1f", stage.c_str(), ms);
+    std::printf("\n");
+  }
+}
+
+// Planes, merging, polygons, mesh and grid on the map of one scan (what extract_navigable_space does).
+void BM_NavigableExtract(benchmark::State& state, const std::string& name) {
+  const Simulation sim = simulate_scene(scenes().at(name));
+  NavigableSpacePipeline pipeline;
+  (void)pipeline.update(sim.scans[0].cloud);
+  std::map<std::string, double> stage_ms;
+  for (auto _ : state) {
+    const NavigableSpaceResult result = extract_navigable_space(pipeline.map(), pipeline.config());
+    for (const auto& [stage, ms] : result.document.timings_ms) stage_ms[stage] += ms;
+    benchmark::DoNotOptimize(result.spaces.data());
+  }
+  for (const auto& [stage, ms] : stage_ms) state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
+  state.counters["points"] = static_cast<double>(sim.scans[0].cloud.size());
+}
+BENCHMARK_CAPTURE(BM_NavigableExtract, mixed, std::string("mixed"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NavigableExtract, room, std::string("room"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NavigableExtract, street, std::string("street"))->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--accuracy") == 0) {
+      print_accuracy();
+      return 0;
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

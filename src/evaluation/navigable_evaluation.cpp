@@ -1,0 +1,238 @@
+// Accuracy of navigable space against ground truth (the navigable-space issue's figures).
+
+#include "planemap/navigable_evaluation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace planemap {
+namespace {
+
+std::uint64_t key2(std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x + (1LL << 31)) << 32) | static_cast<std::uint64_t>(y + (1LL << 31)); }
+std::uint64_t key3(std::int64_t x, std::int64_t y, std::int64_t z) {
+  return (static_cast<std::uint64_t>(x + (1LL << 20)) << 42) | (static_cast<std::uint64_t>(y + (1LL << 20)) << 21) | static_cast<std::uint64_t>(z + (1LL << 20));
+}
+
+// "box 0 side 2" -> "box 0", "car north 3" -> "car north 3", "wall side 1" -> "wall".
+std::string object_name(const std::string& name) {
+  std::istringstream words(name);
+  std::string word, out, first;
+  while (words >> word) {
+    if (first.empty()) first = word;
+    out += (out.empty() ? "" : " ") + word;
+    if (std::all_of(word.begin(), word.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; })) return out;
+  }
+  return first;
+}
+
+// Closest distance from p to triangle abc (Ericson, Real-Time Collision Detection 5.1.5).
+double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.norm();
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + d1 / (d1 - d3) * ab)).norm();
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + d2 / (d2 - d6) * ac)).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return (p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
+  const double denom = 1.0 / (va + vb + vc);
+  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
+}
+
+// Triangles binned by their bounding boxes, for distance queries up to the bin size.
+class TriangleBins {
+ public:
+  TriangleBins(const TriangleMesh& mesh, double bin) : mesh_(mesh), bin_(bin) {
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      Eigen::Vector3d lo = mesh.vertices[static_cast<std::size_t>(mesh.triangles[t][0])], hi = lo;
+      for (const std::int32_t v : mesh.triangles[t]) {
+        lo = lo.cwiseMin(mesh.vertices[static_cast<std::size_t>(v)]);
+        hi = hi.cwiseMax(mesh.vertices[static_cast<std::size_t>(v)]);
+      }
+      const Eigen::Vector3i l = (lo / bin).array().floor().cast<int>(), h = (hi / bin).array().floor().cast<int>();
+      for (int x = l.x(); x <= h.x(); ++x)
+        for (int y = l.y(); y <= h.y(); ++y)
+          for (int z = l.z(); z <= h.z(); ++z) bins_[key3(x, y, z)].push_back(static_cast<std::int32_t>(t));
+    }
+  }
+  // Whether a triangle lies within @p radius (<= bin) of @p p.
+  [[nodiscard]] bool within(const Eigen::Vector3d& p, double radius) const {
+    const Eigen::Vector3i l = ((p.array() - radius) / bin_).floor().cast<int>(), h = ((p.array() + radius) / bin_).floor().cast<int>();
+    for (int x = l.x(); x <= h.x(); ++x)
+      for (int y = l.y(); y <= h.y(); ++y)
+        for (int z = l.z(); z <= h.z(); ++z) {
+          const auto it = bins_.find(key3(x, y, z));
+          if (it == bins_.end()) continue;
+          for (const std::int32_t t : it->second) {
+            const auto& tri = mesh_.triangles[static_cast<std::size_t>(t)];
+            if (point_triangle_distance(p, mesh_.vertices[static_cast<std::size_t>(tri[0])], mesh_.vertices[static_cast<std::size_t>(tri[1])],
+                                        mesh_.vertices[static_cast<std::size_t>(tri[2])]) <= radius)
+              return true;
+          }
+        }
+    return false;
+  }
+
+ private:
+  const TriangleMesh& mesh_;
+  double bin_;
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> bins_;
+};
+
+// The face under a patch sample: faces binned by their x-y bounds (1 m bins).
+class FaceBins {
+ public:
+  explicit FaceBins(const GroundTruth& truth) : truth_(truth) {
+    for (std::size_t f = 0; f < truth.faces.size(); ++f) {
+      const GroundTruthFace& face = truth.faces[f];
+      if (std::abs(face.normal.z()) < 0.3 || face.outline.size() < 3) continue;  // walls carry no patch
+      Eigen::Vector2d lo = face.outline[0].head<2>(), hi = lo;
+      for (const auto& v : face.outline) {
+        lo = lo.cwiseMin(v.head<2>());
+        hi = hi.cwiseMax(v.head<2>());
+      }
+      if ((hi - lo).maxCoeff() > 2000.0) continue;
+      for (auto x = static_cast<std::int64_t>(std::floor(lo.x())); x <= static_cast<std::int64_t>(std::floor(hi.x())); ++x)
+        for (auto y = static_cast<std::int64_t>(std::floor(lo.y())); y <= static_cast<std::int64_t>(std::floor(hi.y())); ++y)
+          bins_[key2(x, y)].push_back(static_cast<std::int32_t>(f));
+    }
+  }
+  // -1: no face; else the face index whose plane is within max_dz of p and whose outline holds p's x-y.
+  [[nodiscard]] std::int32_t face_at(const Eigen::Vector3d& p, double max_dz) const {
+    const auto it = bins_.find(key2(static_cast<std::int64_t>(std::floor(p.x())), static_cast<std::int64_t>(std::floor(p.y()))));
+    if (it == bins_.end()) return -1;
+    std::int32_t best = -1;
+    double best_dz = max_dz;
+    for (const std::int32_t f : it->second) {
+      const GroundTruthFace& face = truth_.faces[static_cast<std::size_t>(f)];
+      const double z = (face.offset - face.normal.x() * p.x() - face.normal.y() * p.y()) / face.normal.z();
+      if (std::abs(z - p.z()) > best_dz || !inside(face, p)) continue;
+      best = f;
+      best_dz = std::abs(z - p.z());
+    }
+    return best;
+  }
+
+ private:
+  static bool inside(const GroundTruthFace& face, const Eigen::Vector3d& p) {  // convex outline, either orientation in x-y
+    int sign = 0;
+    for (std::size_t k = 0; k < face.outline.size(); ++k) {
+      const Eigen::Vector2d a = face.outline[k].head<2>(), b = face.outline[(k + 1) % face.outline.size()].head<2>();
+      const double cross = (b - a).x() * (p.y() - a.y()) - (b - a).y() * (p.x() - a.x());
+      if (std::abs(cross) < 1e-12) continue;
+      const int s = cross > 0 ? 1 : -1;
+      if (sign != 0 && s != sign) return false;
+      sign = s;
+    }
+    return true;
+  }
+  const GroundTruth& truth_;
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> bins_;
+};
+
+}  // namespace
+
+bool is_drivable_face(const GroundTruthFace& face) {
+  if (!face.steppable) return false;
+  const std::string first = face.object.substr(0, face.object.find(' '));
+  return first == "ground" || first == "floor" || first == "ramp" || first == "platform" || first == "road" || first == "sidewalk";
+}
+
+NavigableEvaluation evaluate_navigable(const NavigableSpaceResult& result, const GroundTruth& truth, const std::vector<PointCloud>& scans,
+                                       const NavigableEvaluationSettings& settings) {
+  NavigableEvaluation out;
+  const double cell = settings.cell;
+  std::unordered_set<std::int32_t> drivable;
+  for (const GroundTruthFace& face : truth.faces)
+    if (is_drivable_face(face)) drivable.insert(face.id);
+  // 1. The patches rasterized: per x-y cell the heights of the patches over it.
+  std::unordered_map<std::uint64_t, std::vector<float>> patch_heights;
+  std::vector<Eigen::Vector3d> samples;
+  for (const NavigableSpace& space : result.spaces) {
+    for (std::size_t k = 0; k < space.patches.size(); ++k) {
+      const Polygon3d& patch = space.patches[k];
+      const NavigableLeaf& leaf = result.leaves[static_cast<std::size_t>(space.leaves[k])];
+      const auto x0 = static_cast<std::int64_t>(std::floor(patch[0].x() / cell + 0.5)), x1 = static_cast<std::int64_t>(std::floor(patch[2].x() / cell - 0.5));
+      const auto y0 = static_cast<std::int64_t>(std::floor(patch[0].y() / cell + 0.5)), y1 = static_cast<std::int64_t>(std::floor(patch[2].y() / cell - 0.5));
+      for (std::int64_t x = x0; x <= x1; ++x)
+        for (std::int64_t y = y0; y <= y1; ++y) {
+          const double cx = (static_cast<double>(x) + 0.5) * cell, cy = (static_cast<double>(y) + 0.5) * cell;
+          const double z = (leaf.offset - leaf.normal.x() * cx - leaf.normal.y() * cy) / leaf.normal.z();
+          patch_heights[key2(x, y)].push_back(static_cast<float>(z));
+          samples.emplace_back(cx, cy, z);
+        }
+    }
+  }
+  // 2. Coverage: drivable cells (with their points' heights) under a patch.
+  std::unordered_map<std::uint64_t, float> drivable_cells;
+  std::unordered_map<std::uint64_t, char> object_cells;  // x-y cells (object_radius) holding non-drivable, non-face points
+  std::map<std::string, std::vector<Eigen::Vector3d>> obstacle_points;
+  std::unordered_map<std::int32_t, std::string> name_of;
+  for (const GroundTruthFace& face : truth.faces) name_of[face.id] = object_name(face.object);
+  for (const GroundTruthObject& object : truth.objects) name_of[object.id] = object_name(object.object);
+  const double r = settings.object_radius;
+  for (const PointCloud& scan : scans) {
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      if (scan.label.empty() || scan.label[i] < 0 || !scan.points[i].allFinite()) continue;
+      const Eigen::Vector3d p = scan.world_point(i);
+      if (drivable.count(scan.label[i]) != 0) {
+        drivable_cells.emplace(key2(static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell))),
+                               static_cast<float>(p.z()));
+        continue;
+      }
+      obstacle_points[name_of[scan.label[i]]].push_back(p);
+      if (truth.find_object(scan.label[i]) != nullptr)
+        object_cells[key2(static_cast<std::int64_t>(std::floor(p.x() / r)), static_cast<std::int64_t>(std::floor(p.y() / r)))] = 1;
+    }
+  }
+  std::size_t covered = 0;
+  for (const auto& [key, z] : drivable_cells) {
+    const auto it = patch_heights.find(key);
+    if (it == patch_heights.end()) continue;
+    if (std::any_of(it->second.begin(), it->second.end(), [&](float h) { return std::abs(h - z) <= settings.max_height_error; })) ++covered;
+  }
+  out.drivable_cells = drivable_cells.size();
+  out.coverage = out.drivable_cells == 0 ? 0.0 : static_cast<double>(covered) / static_cast<double>(out.drivable_cells);
+  // 3. Patch samples: on a drivable face, on another face or object, or over nothing.
+  const FaceBins faces(truth);
+  std::size_t good = 0, obstacle = 0, nothing = 0;
+  for (const Eigen::Vector3d& s : samples) {
+    const std::int32_t f = faces.face_at(s, settings.max_height_error);
+    if (f >= 0) {
+      (is_drivable_face(truth.faces[static_cast<std::size_t>(f)]) ? good : obstacle) += 1;
+      continue;
+    }
+    bool near_object = false;
+    const auto cx = static_cast<std::int64_t>(std::floor(s.x() / r)), cy = static_cast<std::int64_t>(std::floor(s.y() / r));
+    for (std::int64_t dx = -1; dx <= 1 && !near_object; ++dx)
+      for (std::int64_t dy = -1; dy <= 1 && !near_object; ++dy) near_object = object_cells.count(key2(cx + dx, cy + dy)) != 0;
+    (near_object ? obstacle : nothing) += 1;
+  }
+  for (const NavigableSpace& space : result.spaces) out.patch_area += space.patch_area;
+  const double n = std::max<double>(1.0, static_cast<double>(samples.size()));
+  out.on_drivable = static_cast<double>(good) / n;
+  out.on_obstacle = static_cast<double>(obstacle) / n;
+  out.over_nothing = static_cast<double>(nothing) / n;
+  // 4. Obstacles: their points within mesh_distance of the mesh.
+  const TriangleBins bins(result.obstacle_mesh, 0.1);
+  for (const auto& [name, points] : obstacle_points) {
+    if (points.size() < 50) continue;
+    std::size_t near = 0;
+    for (const Eigen::Vector3d& p : points) near += bins.within(p, settings.mesh_distance) ? 1 : 0;
+    out.obstacles.push_back({name, points.size(), static_cast<double>(near) / static_cast<double>(points.size())});
+  }
+  return out;
+}
+
+}  // namespace planemap

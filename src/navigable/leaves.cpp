@@ -1,0 +1,193 @@
+// The octree leaves of navigable-space extraction: cells of the occupancy map grouped top-down into
+// cubes of 2^k cells, each with its least-squares plane (eq. 2) and MSE (eq. 3).
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "navigable/navigable_detail.hpp"
+#include "planemap/error.hpp"
+
+namespace planemap::navigable_detail {
+namespace {
+
+
+// Cells ordered by top-level cube, then by the Morton code of their position inside it, so that the
+// cells of every octree node at every level are one contiguous run.
+struct CellOrder {
+  Eigen::Vector3i top;
+  std::uint32_t morton = 0;
+  std::uint32_t index = 0;
+  bool operator<(const CellOrder& o) const noexcept {
+    if (top.x() != o.top.x()) return top.x() < o.top.x();
+    if (top.y() != o.top.y()) return top.y() < o.top.y();
+    if (top.z() != o.top.z()) return top.z() < o.top.z();
+    return morton < o.morton;
+  }
+};
+
+std::uint32_t morton_below(const Eigen::Vector3i& key, int levels) {
+  std::uint32_t code = 0;
+  for (int b = levels - 1; b >= 0; --b) {
+    code = (code << 3U) | static_cast<std::uint32_t>(((key.x() >> b) & 1) << 2 | ((key.y() >> b) & 1) << 1 | ((key.z() >> b) & 1));
+  }
+  return code;
+}
+
+struct Builder {
+  const NavigableSpaceConfig& config;
+  Leaves& out;
+  std::vector<std::uint32_t> morton;  // per cell, in cell order
+
+  // Eq. 2 by total least squares on the sums of the node's cells (exact: every point counts), then
+  // eq. 3: the MSE of the plane is the smallest eigenvalue of the points' covariance.
+  void visit(int level, const Eigen::Vector3i& key, std::uint32_t begin, std::uint32_t end) {
+    const double edge = out.edge(level);
+    const Eigen::Vector3d centre = (key.cast<double>().array() + 0.5).matrix() * edge;
+    double n = 0.0;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), view = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d sum_sq = Eigen::Matrix3d::Zero();
+    for (std::uint32_t c = begin; c < end; ++c) {
+      const Cell& cell = out.cells[c];
+      const Eigen::Vector3d d = cell.mean - centre;
+      const double w = cell.count;
+      n += w;
+      sum += w * d;
+      sum_sq += w * (cell.covariance + d * d.transpose());
+      view += cell.view_sum;
+    }
+    NavigableLeaf leaf;
+    leaf.level = level;
+    leaf.key = key;
+    leaf.num_points = static_cast<std::uint32_t>(n);
+    const Eigen::Vector3d mean = sum / n;
+    leaf.mean = centre + mean;
+    const Eigen::Matrix3d covariance = sum_sq / n - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    solver.computeDirect(covariance);
+    const Eigen::Vector3d lambda = solver.eigenvalues().cwiseMax(0.0);
+    leaf.normal = solver.eigenvectors().col(0).normalized();
+    if (leaf.normal.dot(view) < 0.0) leaf.normal = -leaf.normal;  // toward the sensors that saw it
+    leaf.offset = leaf.normal.dot(leaf.mean);
+    leaf.sparse = n < config.min_leaf_points || std::sqrt(lambda[1]) < config.min_leaf_spread * edge;
+    leaf.mse = leaf.sparse ? std::numeric_limits<double>::quiet_NaN() : lambda[0];
+    leaf.planar = !leaf.sparse && lambda[0] < config.max_plane_mse;
+    for (std::uint32_t c = begin; c < end && leaf.planar; ++c) {
+      leaf.planar = std::abs(leaf.normal.dot(out.cells[c].mean) - leaf.offset) <= config.max_cell_distance;
+    }
+    // A non-planar node is split into its children, down to single cells; sparse ones are not:
+    // their children would be sparser still.
+    if (!leaf.planar && !leaf.sparse && level > 0) {
+      split(level, key, begin, end);
+      return;
+    }
+    leaf.cls = leaf.planar || leaf.sparse ? LeafClass::kUnknown : LeafClass::kObstacle;
+    out.leaves.push_back(leaf);
+    out.covariance.push_back(covariance);
+    out.cell_begin.push_back(begin);
+    out.cell_end.push_back(end);
+  }
+
+  // The children of a node are consecutive runs of its cells with the same Morton digit.
+  void split(int level, const Eigen::Vector3i& key, std::uint32_t begin, std::uint32_t end) {
+    const auto shift = static_cast<std::uint32_t>(3 * (level - 1));
+    std::uint32_t run = begin;
+    while (run < end) {
+      const std::uint32_t digit = (morton[run] >> shift) & 7U;
+      std::uint32_t stop = run;
+      while (stop < end && ((morton[stop] >> shift) & 7U) == digit) ++stop;
+      const Eigen::Vector3i child = 2 * key + Eigen::Vector3i(static_cast<int>(digit >> 2U) & 1, static_cast<int>(digit >> 1U) & 1,
+                                                              static_cast<int>(digit) & 1);
+      visit(level - 1, child, run, stop);
+      run = stop;
+    }
+  }
+};
+
+}  // namespace
+
+Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config) {
+  Leaves out;
+  out.resolution = map.resolution();
+  out.top_level = config.leaf_levels;
+  // 1. The occupied cells and their point statistics.
+  std::vector<Cell> cells;
+  cells.reserve(map.num_surfaces());
+  map.for_each_occupied_statistics([&](const NodeStatistics& s) {
+    if (s.key.cwiseAbs().maxCoeff() >= kKeyLimit) {
+      throw InvalidArgument("navigable space: map cell (" + std::to_string(s.key.x()) + ", " + std::to_string(s.key.y()) + ", " +
+                            std::to_string(s.key.z()) + ") is beyond 2^20 cells from the map origin; bring the scans near it");
+    }
+    cells.push_back(Cell{s.key, s.point_count, s.mean, s.covariance, s.view_sum});
+  });
+  if (cells.empty()) return out;
+  // 2. Octree order.
+  const int levels = config.leaf_levels;
+  std::vector<CellOrder> order(cells.size());
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const Eigen::Vector3i& k = cells[i].key;
+    order[i] = CellOrder{Eigen::Vector3i(k.x() >> levels, k.y() >> levels, k.z() >> levels), morton_below(k, levels),
+                         static_cast<std::uint32_t>(i)};
+  }
+  std::sort(order.begin(), order.end());
+  Builder builder{config, out, {}};
+  out.cells.reserve(cells.size());
+  builder.morton.reserve(cells.size());
+  for (const CellOrder& o : order) {
+    out.cells.push_back(cells[o.index]);
+    builder.morton.push_back(o.morton);
+  }
+  // 3. Top-down: each top cube, split where it is not planar.
+  std::uint32_t begin = 0;
+  while (begin < order.size()) {
+    std::uint32_t end = begin;
+    while (end < order.size() && order[end].top == order[begin].top) ++end;
+    builder.visit(levels, order[begin].top, begin, end);
+    begin = end;
+  }
+  // 4. Navigable candidates: planar and within the slope limit of up (the normal faces the sensor,
+  //    so ceilings and undersides point down and are not candidates).
+  const double min_up = std::cos(config.max_slope_deg * M_PI / 180.0);
+  for (NavigableLeaf& leaf : out.leaves) {
+    if (leaf.planar && leaf.normal.z() < min_up) leaf.cls = LeafClass::kObstacle;
+  }
+  return out;
+}
+
+LeafIndex::LeafIndex(const Leaves& leaves) : by_level_(static_cast<std::size_t>(leaves.top_level + 1)) {
+  for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
+    const NavigableLeaf& leaf = leaves.leaves[i];
+    by_level_[static_cast<std::size_t>(leaf.level)].emplace(pack_key(leaf.key), static_cast<std::int32_t>(i));
+  }
+}
+
+std::int32_t LeafIndex::find(int level, const Eigen::Vector3i& key) const {
+  if (key.cwiseAbs().maxCoeff() >= kKeyLimit) return -1;
+  for (int m = level; m < static_cast<int>(by_level_.size()); ++m) {
+    const int shift = m - level;
+    const Eigen::Vector3i k(key.x() >> shift, key.y() >> shift, key.z() >> shift);
+    const std::uint64_t packed = pack_key(k);
+    const auto& level_map = by_level_[static_cast<std::size_t>(m)];
+    if (const auto it = level_map.find(packed); it != level_map.end()) return it->second;
+  }
+  return -1;
+}
+
+void LeafIndex::touching(const Leaves& leaves, std::int32_t index, std::vector<std::int32_t>& out) const {
+  out.clear();
+  const NavigableLeaf& leaf = leaves.leaves[static_cast<std::size_t>(index)];
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const std::int32_t other = find(leaf.level, leaf.key + Eigen::Vector3i(dx, dy, dz));
+        if (other < 0 || other == index || std::find(out.begin(), out.end(), other) != out.end()) continue;
+        out.push_back(other);
+      }
+    }
+  }
+}
+
+}  // namespace planemap::navigable_detail

@@ -1,0 +1,244 @@
+// Algorithm 1 (NSD) of the navigable-space paper: planar leaves whose cut polygons meet on their
+// shared boundary merge into navigable spaces; sparse leaves take the plane of a navigable
+// neighbour they fit; spaces too small for the robot are obstacle tops.
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numeric>
+#include <unordered_map>
+
+#include "navigable/navigable_detail.hpp"
+
+namespace planemap {
+
+// The shared boundary of two touching closed cubes is a box (face, edge or corner); sampled at the
+// corners and the centre of its x-y footprint, both planes must reach it (within the face
+// tolerance, in height) and meet there within the step height.
+bool leaves_connect(const Eigen::Vector3d& lo_a, double edge_a, const Eigen::Vector3d& normal_a, double offset_a,
+                    const Eigen::Vector3d& lo_b, double edge_b, const Eigen::Vector3d& normal_b, double offset_b,
+                    const NavigableSpaceConfig& config) {
+  const Eigen::Vector3d lo = lo_a.cwiseMax(lo_b);
+  const Eigen::Vector3d hi = (lo_a.array() + edge_a).matrix().cwiseMin((lo_b.array() + edge_b).matrix());
+  const double slack = 1e-9 * std::max(edge_a, edge_b);
+  if ((lo.array() > hi.array() + slack).any()) return false;  // not touching
+  if (normal_a.z() <= 0.0 || normal_b.z() <= 0.0) return false;  // not height fields
+  const double z_min = lo.z() - config.face_tolerance;
+  const double z_max = hi.z() + config.face_tolerance;
+  const std::array<Eigen::Vector2d, 5> samples{Eigen::Vector2d(lo.x(), lo.y()), Eigen::Vector2d(hi.x(), lo.y()),
+                                               Eigen::Vector2d(lo.x(), hi.y()), Eigen::Vector2d(hi.x(), hi.y()),
+                                               Eigen::Vector2d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()))};
+  for (const Eigen::Vector2d& p : samples) {
+    const double za = navigable_detail::plane_height(normal_a, offset_a, p.x(), p.y());
+    const double zb = navigable_detail::plane_height(normal_b, offset_b, p.x(), p.y());
+    if (za < z_min || za > z_max || zb < z_min || zb > z_max) continue;
+    if (std::abs(za - zb) <= config.max_step_height) return true;
+  }
+  return false;
+}
+
+namespace navigable_detail {
+namespace {
+
+struct DisjointSets {
+  std::vector<std::int32_t> parent;
+  explicit DisjointSets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::int32_t find(std::int32_t i) {
+    while (parent[static_cast<std::size_t>(i)] != i) {
+      parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+      i = parent[static_cast<std::size_t>(i)];
+    }
+    return i;
+  }
+  void unite(std::int32_t a, std::int32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+};
+
+// Every touching pair once per side: each pair is found from its smaller leaf (or both, if equal).
+std::vector<std::vector<std::int32_t>> adjacency(const Leaves& leaves) {
+  const LeafIndex index(leaves);
+  std::vector<std::vector<std::int32_t>> adjacent(leaves.leaves.size());
+  std::vector<std::int32_t> touching;
+  for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
+    index.touching(leaves, static_cast<std::int32_t>(i), touching);
+    for (const std::int32_t j : touching) {
+      const bool same_level = leaves.leaves[static_cast<std::size_t>(j)].level == leaves.leaves[i].level;
+      if (same_level && j < static_cast<std::int32_t>(i)) continue;  // found from j's side already
+      adjacent[i].push_back(j);
+      adjacent[static_cast<std::size_t>(j)].push_back(static_cast<std::int32_t>(i));
+    }
+  }
+  return adjacent;
+}
+
+bool connect(const Leaves& leaves, std::int32_t a, std::int32_t b, const NavigableSpaceConfig& config) {
+  const NavigableLeaf& la = leaves.leaves[static_cast<std::size_t>(a)];
+  const NavigableLeaf& lb = leaves.leaves[static_cast<std::size_t>(b)];
+  return leaves_connect(leaves.lower_corner(la), leaves.edge(la.level), la.normal, la.offset, leaves.lower_corner(lb),
+                        leaves.edge(lb.level), lb.normal, lb.offset, config);
+}
+
+// A sparse leaf fits a navigable neighbour's plane when its points' RMS distance to the plane is
+// within the face tolerance and the plane passes through its cube there.
+bool fits_plane(const Leaves& leaves, std::int32_t sparse, const Eigen::Vector3d& normal, double offset, const NavigableSpaceConfig& config) {
+  const NavigableLeaf& leaf = leaves.leaves[static_cast<std::size_t>(sparse)];
+  const double along = normal.dot(leaf.mean) - offset;
+  const double mse = normal.dot(leaves.covariance[static_cast<std::size_t>(sparse)] * normal) + along * along;
+  if (mse > config.face_tolerance * config.face_tolerance) return false;
+  const double z = plane_height(normal, offset, leaf.mean.x(), leaf.mean.y());
+  const double z0 = leaves.lower_corner(leaf).z();
+  return z >= z0 - config.face_tolerance && z <= z0 + leaves.edge(leaf.level) + config.face_tolerance;
+}
+
+// Lowest navigable surface per 1 m column block: the ground a sparse leaf stands on.
+class GroundBlocks {
+ public:
+  void add(const Eigen::Vector3d& p) {
+    auto [it, inserted] = lowest_.try_emplace(block(p.x(), p.y()), p.z());
+    if (!inserted) it->second = std::min(it->second, p.z());
+    any_ = true;
+  }
+  // The ground under (x, y): its block's, else the lowest in the blocks around (up to 3 m); NaN if none.
+  [[nodiscard]] double at(double x, double y) const {
+    const std::int64_t bx = static_cast<std::int64_t>(std::floor(x)), by = static_cast<std::int64_t>(std::floor(y));
+    for (std::int64_t r = 0; r <= 3 && any_; ++r) {
+      double best = INFINITY;
+      for (std::int64_t dy = -r; dy <= r; ++dy)
+        for (std::int64_t dx = -r; dx <= r; ++dx)
+          if (const auto it = lowest_.find(pack(bx + dx, by + dy)); it != lowest_.end()) best = std::min(best, it->second);
+      if (std::isfinite(best)) return best;
+    }
+    return NAN;
+  }
+
+ private:
+  static std::uint64_t pack(std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x + (1LL << 31)) << 32) | static_cast<std::uint64_t>(y + (1LL << 31)); }
+  static std::uint64_t block(double x, double y) { return pack(static_cast<std::int64_t>(std::floor(x)), static_cast<std::int64_t>(std::floor(y))); }
+  std::unordered_map<std::uint64_t, double> lowest_;
+  bool any_ = false;
+};
+
+// A sparse leaf is an obstacle when its points reach up (a pole's scan line: its cells' means
+// spread, or +-2 sigma of one cell) or stand above the ground around it (a facade's scan line).
+bool sparse_obstacle(const Leaves& leaves, std::size_t i, const GroundBlocks& ground, double height) {
+  double lowest = INFINITY, highest = -INFINITY;
+  for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) {
+    lowest = std::min(lowest, leaves.cells[c].mean.z());
+    highest = std::max(highest, leaves.cells[c].mean.z());
+  }
+  if (std::max(highest - lowest, 4.0 * std::sqrt(std::max(leaves.covariance[i](2, 2), 0.0))) >= height) return true;
+  const Eigen::Vector3d& mean = leaves.leaves[i].mean;
+  const double below = ground.at(mean.x(), mean.y());
+  return std::isfinite(below) && lowest - below >= height;
+}
+
+double patch_area(const Polygon3d& patch, const Eigen::Vector3d& normal) {
+  if (patch.size() < 4) return 0.0;
+  return (patch[1].x() - patch[0].x()) * (patch[2].y() - patch[1].y()) / normal.z();
+}
+
+}  // namespace
+
+Polygon3d leaf_patch(const Leaves& leaves, std::int32_t index) {
+  const auto i = static_cast<std::size_t>(index);
+  const NavigableLeaf& leaf = leaves.leaves[i];
+  Eigen::Vector2i lo(INT32_MAX, INT32_MAX), hi(INT32_MIN, INT32_MIN);
+  for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) {
+    lo = lo.cwiseMin(leaves.cells[c].key.head<2>());
+    hi = hi.cwiseMax(leaves.cells[c].key.head<2>());
+  }
+  const double r = leaves.resolution;
+  const Eigen::Vector3d corner = leaves.lower_corner(leaf);
+  const double e = leaves.edge(leaf.level);
+  // The cells' footprint lies inside the leaf's square; the square is cut to it (not past the observed surface).
+  const double x0 = std::max(corner.x(), lo.x() * r), x1 = std::min(corner.x() + e, (hi.x() + 1) * r);
+  const double y0 = std::max(corner.y(), lo.y() * r), y1 = std::min(corner.y() + e, (hi.y() + 1) * r);
+  Polygon3d patch;
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x1, y1), Eigen::Vector2d(x0, y1)}) {
+    patch.emplace_back(p.x(), p.y(), plane_height(leaf.normal, leaf.offset, p.x(), p.y()));
+  }
+  return patch;
+}
+
+std::vector<NavigableSpace> merge_leaves(Leaves& leaves, const NavigableSpaceConfig& config) {
+  auto& all = leaves.leaves;
+  const std::size_t n = all.size();
+  const std::vector<std::vector<std::int32_t>> adjacent = adjacency(leaves);
+  DisjointSets sets(n);
+  std::vector<char> navigable(n, 0);
+  for (std::size_t i = 0; i < n; ++i) navigable[i] = static_cast<char>(all[i].planar && all[i].cls != LeafClass::kObstacle);
+  // 1. Algorithm 1: merge touching planar leaves whose cut polygons meet.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!navigable[i]) continue;
+    for (const std::int32_t j : adjacent[i]) {
+      if (j > static_cast<std::int32_t>(i) && navigable[static_cast<std::size_t>(j)] && connect(leaves, static_cast<std::int32_t>(i), j, config)) {
+        sets.unite(static_cast<std::int32_t>(i), j);
+      }
+    }
+  }
+  // 2. Sparse leaves (one scan line, a few points) continue the plane of a navigable neighbour they
+  //    fit, breadth first, so far scan lines on a road extend its space.
+  std::deque<std::int32_t> queue;
+  for (std::size_t i = 0; i < n; ++i)
+    if (navigable[i]) queue.push_back(static_cast<std::int32_t>(i));
+  while (!queue.empty()) {
+    const std::int32_t a = queue.front();
+    queue.pop_front();
+    const NavigableLeaf& from = all[static_cast<std::size_t>(a)];
+    for (const std::int32_t s : adjacent[static_cast<std::size_t>(a)]) {
+      NavigableLeaf& leaf = all[static_cast<std::size_t>(s)];
+      if (!leaf.sparse || navigable[static_cast<std::size_t>(s)] || !fits_plane(leaves, s, from.normal, from.offset, config)) continue;
+      leaf.normal = from.normal;
+      leaf.offset = from.offset;
+      navigable[static_cast<std::size_t>(s)] = 1;
+      sets.unite(a, s);
+      queue.push_back(s);
+    }
+  }
+  // 3. Spaces: components with their patches; the smaller than the robot needs are obstacle tops.
+  std::vector<double> area(n, 0.0);
+  std::vector<Polygon3d> patches(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!navigable[i]) continue;
+    patches[i] = leaf_patch(leaves, static_cast<std::int32_t>(i));
+    area[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(i)))] += patch_area(patches[i], all[i].normal);
+  }
+  std::vector<std::int32_t> roots;
+  for (std::size_t i = 0; i < n; ++i)
+    if (navigable[i] && sets.find(static_cast<std::int32_t>(i)) == static_cast<std::int32_t>(i) && area[i] >= config.min_space_area)
+      roots.push_back(static_cast<std::int32_t>(i));
+  std::stable_sort(roots.begin(), roots.end(), [&](std::int32_t a, std::int32_t b) { return area[static_cast<std::size_t>(a)] > area[static_cast<std::size_t>(b)]; });
+  std::vector<std::int32_t> space_of_root(n, -1);
+  std::vector<NavigableSpace> spaces(roots.size());
+  for (std::size_t k = 0; k < roots.size(); ++k) {
+    space_of_root[static_cast<std::size_t>(roots[k])] = static_cast<std::int32_t>(k);
+    spaces[k].id = static_cast<std::int32_t>(k);
+    spaces[k].patch_area = area[static_cast<std::size_t>(roots[k])];
+  }
+  // 4. Final classes: space leaves are navigable; planar leaves of small spaces are obstacles;
+  //    sparse leaves left over are obstacles when they reach up (a pole's scan line), else unknown.
+  GroundBlocks ground;
+  for (std::size_t i = 0; i < n; ++i)
+    if (navigable[i] && space_of_root[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(i)))] >= 0) ground.add(all[i].mean);
+  for (std::size_t i = 0; i < n; ++i) {
+    NavigableLeaf& leaf = all[i];
+    const std::int32_t space = navigable[i] ? space_of_root[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(i)))] : -1;
+    if (space >= 0) {
+      leaf.cls = LeafClass::kNavigable;
+      leaf.space = space;
+      spaces[static_cast<std::size_t>(space)].leaves.push_back(static_cast<std::int32_t>(i));
+      spaces[static_cast<std::size_t>(space)].patches.push_back(std::move(patches[i]));
+    } else if (leaf.sparse) {
+      leaf.cls = sparse_obstacle(leaves, i, ground, config.sparse_obstacle_height) ? LeafClass::kObstacle : LeafClass::kUnknown;
+    } else {
+      leaf.cls = LeafClass::kObstacle;
+    }
+  }
+  return spaces;
+}
+
+}  // namespace navigable_detail
+}  // namespace planemap

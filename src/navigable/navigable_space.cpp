@@ -1,0 +1,322 @@
+// Navigable space extraction (Sections III-IV of the 6D-SLAM navigable-space paper): leaves ->
+// merge -> spaces with polygons -> obstacle mesh -> traversability grid; and the scan pipeline.
+
+#include "planemap/navigable_space.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+#include "navigable/navigable_detail.hpp"
+#include "planemap/error.hpp"
+#include "planemap/polygon.hpp"
+
+namespace planemap {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using navigable_detail::Leaves;
+
+double ms_since(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+
+void require(bool ok, const std::string& what, double value) {
+  if (!ok) throw InvalidArgument("NavigableSpaceConfig." + what + ", got " + std::to_string(value));
+}
+
+// Heights of a space's surface at x-y positions: the plane of the space leaf whose cells cover the
+// position, else of the nearest such cell (boundary vertices lie on the space's cells).
+class SpaceSurface {
+ public:
+  SpaceSurface(const Leaves& leaves, const NavigableSpace& space) : leaves_(leaves) {
+    for (const std::int32_t l : space.leaves) {
+      const auto i = static_cast<std::size_t>(l);
+      for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) {
+        const Eigen::Vector3i& key = leaves.cells[c].key;
+        leaf_of_column_.emplace(navigable_detail::pack_key(Eigen::Vector3i(key.x(), key.y(), 0)), l);
+      }
+    }
+  }
+  [[nodiscard]] Eigen::Vector3d lift(const Eigen::Vector2d& p) const {
+    const double r = leaves_.resolution;
+    const Eigen::Vector2i column(static_cast<int>(std::floor(p.x() / r)), static_cast<int>(std::floor(p.y() / r)));
+    for (int radius = 0; radius <= 4; ++radius) {
+      for (int dy = -radius; dy <= radius; ++dy) {
+        for (int dx = -radius; dx <= radius; ++dx) {
+          if (std::max(std::abs(dx), std::abs(dy)) != radius) continue;
+          const auto it = leaf_of_column_.find(navigable_detail::pack_key(Eigen::Vector3i(column.x() + dx, column.y() + dy, 0)));
+          if (it == leaf_of_column_.end()) continue;
+          const NavigableLeaf& leaf = leaves_.leaves[static_cast<std::size_t>(it->second)];
+          return {p.x(), p.y(), navigable_detail::plane_height(leaf.normal, leaf.offset, p.x(), p.y())};
+        }
+      }
+    }
+    const NavigableLeaf& leaf = leaves_.leaves[static_cast<std::size_t>(leaf_of_column_.begin()->second)];
+    return {p.x(), p.y(), navigable_detail::plane_height(leaf.normal, leaf.offset, p.x(), p.y())};
+  }
+  [[nodiscard]] Polygon3d lift(const geometry::Ring2& ring) const {
+    Polygon3d out;
+    out.reserve(ring.size());
+    for (const Eigen::Vector2d& p : ring) out.push_back(lift(p));
+    return out;
+  }
+
+ private:
+  const Leaves& leaves_;
+  std::unordered_map<std::uint64_t, std::int32_t> leaf_of_column_;
+};
+
+// The space in the regions contract: a navigable surface is a height field, so its boundary is the
+// alpha shape of its cells' means in x-y, decomposed into convex pieces there, each vertex lifted
+// onto the surface below it.
+PlanarRegion space_region(const Leaves& leaves, const NavigableSpace& space, const NavigableSpaceConfig& config) {
+  PlanarRegion region;
+  region.id = space.id;
+  region.kind = "navigable";
+  std::vector<Eigen::Vector2d> columns;
+  Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero(), point_sum = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < space.leaves.size(); ++k) {
+    const auto i = static_cast<std::size_t>(space.leaves[k]);
+    const NavigableLeaf& leaf = leaves.leaves[i];
+    normal_sum += leaf.normal * (space.patches[k][1].x() - space.patches[k][0].x()) * (space.patches[k][2].y() - space.patches[k][1].y());
+    point_sum += leaf.mean * static_cast<double>(leaf.num_points);
+    region.num_points += leaf.num_points;
+    for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) columns.push_back(leaves.cells[c].mean.head<2>());
+  }
+  region.normal = normal_sum.norm() > 0.0 ? normal_sum.normalized() : Eigen::Vector3d::UnitZ();
+  region.centroid = point_sum / std::max<double>(1.0, static_cast<double>(region.num_points));
+  region.offset = region.normal.dot(region.centroid);
+  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(columns, config.hull);
+  if (hull.empty()) return region;
+  const geometry::Polygon2& boundary = hull.boundary();
+  const SpaceSurface surface(leaves, space);
+  region.boundary = surface.lift(boundary.outer);
+  for (const geometry::Ring2& hole : boundary.holes) region.holes.push_back(surface.lift(hole));
+  // Area on the surface: the x-y area over the mean slope.
+  region.area = geometry::area(boundary) / std::max(region.normal.z(), 1e-6);
+  for (const geometry::Ring2& piece : geometry::decompose_convex(boundary, config.decomposition).pieces) {
+    region.convex_polygons.push_back(surface.lift(piece));
+  }
+  return region;
+}
+
+// The box of a leaf's cells (their cubes), inside the leaf's cube.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> cells_box(const Leaves& leaves, std::size_t i) {
+  Eigen::Vector3i lo = leaves.cells[leaves.cell_begin[i]].key, hi = lo;
+  for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) {
+    lo = lo.cwiseMin(leaves.cells[c].key);
+    hi = hi.cwiseMax(leaves.cells[c].key);
+  }
+  return {lo.cast<double>() * leaves.resolution, (hi.array() + 1).cast<double>().matrix() * leaves.resolution};
+}
+
+// Eq. 1 where it is needed: planar obstacle leaves (walls, steep faces, ceilings) are meshed by their
+// plane's cut polygon, clipped to their cells grown by one (a Delaunay triangulation of coplanar points is
+// degenerate and slow); the points of the others (one mean per cell, noise averaged) are triangulated.
+TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& config, NavigableSpaceResult& result) {
+  std::vector<Eigen::Vector3d> points;
+  TriangleMesh patches;
+  for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
+    const NavigableLeaf& leaf = leaves.leaves[i];
+    if (leaf.cls != LeafClass::kObstacle) continue;
+    if (!leaf.planar) {
+      for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) points.push_back(leaves.cells[c].mean);
+      continue;
+    }
+    // Grown by one cell on every side, so that the patches of two faces meet at the edge between
+    // them (whose cells are not planar) instead of stopping a cell short of it.
+    const double r = leaves.resolution;
+    auto [lo, hi] = cells_box(leaves, i);
+    lo.array() -= r;
+    hi.array() += r;
+    const Eigen::Vector3d corner = leaves.lower_corner(leaf).array() - r;
+    const Polygon3d cut = clip_to_box(cube_plane_cut(corner, leaves.edge(leaf.level) + 2 * r, leaf.normal, leaf.offset), lo, hi);
+    if (cut.size() < 3) continue;
+    ++result.num_obstacle_patches;
+    const auto first = static_cast<std::int32_t>(patches.vertices.size());
+    patches.vertices.insert(patches.vertices.end(), cut.begin(), cut.end());
+    for (std::int32_t k = 1; k + 1 < static_cast<std::int32_t>(cut.size()); ++k) patches.triangles.push_back({first, first + k, first + k + 1});
+  }
+  result.num_obstacle_points = points.size();
+  TriangleMesh mesh = delaunay_surface_mesh(points, config.mesh_max_edge, config.mesh_min_angle_deg);
+  const auto offset = static_cast<std::int32_t>(mesh.vertices.size());
+  mesh.vertices.insert(mesh.vertices.end(), patches.vertices.begin(), patches.vertices.end());
+  for (const auto& t : patches.triangles) mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  return mesh;
+}
+
+}  // namespace
+
+void NavigableSpaceConfig::validate() const {
+  map.validate();
+  require(leaf_levels >= 0 && leaf_levels <= 6, "leaf_levels must be in [0, 6]", leaf_levels);
+  require(max_plane_mse > 0.0 && std::isfinite(max_plane_mse), "max_plane_mse must be > 0 m^2", max_plane_mse);
+  require(max_cell_distance > 0.0 && std::isfinite(max_cell_distance), "max_cell_distance must be > 0 m", max_cell_distance);
+  require(min_leaf_points >= 3, "min_leaf_points must be >= 3", min_leaf_points);
+  require(min_leaf_spread >= 0.0 && min_leaf_spread < 1.0, "min_leaf_spread must be in [0, 1)", min_leaf_spread);
+  require(max_slope_deg >= 0.0 && max_slope_deg < 90.0, "max_slope_deg must be in [0, 90)", max_slope_deg);
+  require(max_step_height >= 0.0 && std::isfinite(max_step_height), "max_step_height must be >= 0 m", max_step_height);
+  require(face_tolerance >= 0.0 && std::isfinite(face_tolerance), "face_tolerance must be >= 0 m", face_tolerance);
+  require(min_space_area >= 0.0 && std::isfinite(min_space_area), "min_space_area must be >= 0 m^2", min_space_area);
+  require(sparse_obstacle_height >= 0.0 && std::isfinite(sparse_obstacle_height), "sparse_obstacle_height must be >= 0 m", sparse_obstacle_height);
+  require(mesh_max_edge > 0.0 && std::isfinite(mesh_max_edge), "mesh_max_edge must be > 0 m", mesh_max_edge);
+  require(mesh_min_angle_deg >= 0.0 && mesh_min_angle_deg < 60.0, "mesh_min_angle_deg must be in [0, 60)", mesh_min_angle_deg);
+  require(hull.alpha_radius > 0.0 && std::isfinite(hull.alpha_radius), "hull.alpha_radius must be > 0 m", hull.alpha_radius);
+  require(grid_resolution > 0.0 && std::isfinite(grid_resolution), "grid_resolution must be > 0 m", grid_resolution);
+  require(robot_height > 0.0 && std::isfinite(robot_height), "robot_height must be > 0 m", robot_height);
+}
+
+// The plane crosses the cube where its 12 edges change side; the crossings, sorted by angle around
+// their centroid, are the cut polygon (p1..p4 in the paper; 3 to 6 in general).
+Polygon3d cube_plane_cut(const Eigen::Vector3d& lo, double edge, const Eigen::Vector3d& normal, double offset) {
+  const double length = normal.norm();
+  if (!(edge > 0.0) || !(length > 0.0) || !lo.allFinite() || !std::isfinite(offset)) return {};
+  const Eigen::Vector3d n = normal / length;
+  const double d = offset / length;
+  std::array<Eigen::Vector3d, 8> corner;
+  std::array<double, 8> side{};
+  for (int c = 0; c < 8; ++c) {
+    corner[static_cast<std::size_t>(c)] = lo + edge * Eigen::Vector3d((c >> 2) & 1, (c >> 1) & 1, c & 1);
+    side[static_cast<std::size_t>(c)] = n.dot(corner[static_cast<std::size_t>(c)]) - d;
+  }
+  const double eps = 1e-12 * std::max(1.0, lo.cwiseAbs().maxCoeff() + edge);
+  Polygon3d points;
+  const auto add = [&](const Eigen::Vector3d& p) {
+    for (const Eigen::Vector3d& q : points)
+      if ((q - p).norm() <= 1e-9 * edge) return;
+    points.push_back(p);
+  };
+  for (int a = 0; a < 8; ++a) {
+    for (int bit = 0; bit < 3; ++bit) {
+      const int b = a | (1 << bit);
+      if (b == a) continue;  // each edge once: from the corner with the bit clear
+      const double sa = side[static_cast<std::size_t>(a)], sb = side[static_cast<std::size_t>(b)];
+      if (std::abs(sa) <= eps) add(corner[static_cast<std::size_t>(a)]);
+      if (std::abs(sb) <= eps) add(corner[static_cast<std::size_t>(b)]);
+      if ((sa < -eps && sb > eps) || (sa > eps && sb < -eps)) {
+        add(corner[static_cast<std::size_t>(a)] + sa / (sa - sb) * (corner[static_cast<std::size_t>(b)] - corner[static_cast<std::size_t>(a)]));
+      }
+    }
+  }
+  if (points.size() < 3) return {};
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) centre += p;
+  centre /= static_cast<double>(points.size());
+  const Eigen::Vector3d u = n.unitOrthogonal();
+  const Eigen::Vector3d v = n.cross(u);
+  std::sort(points.begin(), points.end(), [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+    return std::atan2(v.dot(p - centre), u.dot(p - centre)) < std::atan2(v.dot(q - centre), u.dot(q - centre));
+  });
+  return points;
+}
+
+Polygon3d clip_to_box(const Polygon3d& polygon, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  Polygon3d current = polygon;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const bool upper : {false, true}) {
+      const double bound = upper ? hi[axis] : lo[axis];
+      const auto inside = [&](const Eigen::Vector3d& p) { return upper ? p[axis] <= bound : p[axis] >= bound; };
+      Polygon3d next;
+      for (std::size_t k = 0; k < current.size(); ++k) {
+        const Eigen::Vector3d& a = current[k];
+        const Eigen::Vector3d& b = current[(k + 1) % current.size()];
+        if (inside(a)) next.push_back(a);
+        if (inside(a) != inside(b)) next.push_back(a + (bound - a[axis]) / (b[axis] - a[axis]) * (b - a));
+      }
+      current = std::move(next);
+      if (current.size() < 3) return {};
+    }
+  }
+  return current;
+}
+
+NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const NavigableSpaceConfig& config) {
+  config.validate();
+  if (std::abs(map.resolution() - config.map.resolution) > 1e-12 * config.map.resolution) {
+    throw InvalidArgument("navigable space: config.map.resolution " + std::to_string(config.map.resolution) + " m differs from the map's " +
+                          std::to_string(map.resolution()) + " m");
+  }
+  NavigableSpaceResult result;
+  auto& timings = result.document.timings_ms;
+  const auto start = Clock::now();
+  // 1-2. Octree leaves with their least-squares planes and the MSE planarity test (eqs. 2-3).
+  auto stage = Clock::now();
+  Leaves leaves = navigable_detail::build_leaves(map, config);
+  timings["leaves"] = ms_since(stage);
+  // 3. Algorithm 1: merge touching planar leaves into navigable spaces.
+  stage = Clock::now();
+  result.spaces = navigable_detail::merge_leaves(leaves, config);
+  timings["merge"] = ms_since(stage);
+  // Spaces in the regions contract.
+  stage = Clock::now();
+  for (const NavigableSpace& space : result.spaces) {
+    PlanarRegion region = space_region(leaves, space, config);
+    if (!region.boundary.empty()) result.document.regions.push_back(std::move(region));
+  }
+  timings["polygons"] = ms_since(stage);
+  // 4. Eq. 1: the obstacle mesh over the points of every other leaf.
+  stage = Clock::now();
+  result.obstacle_mesh = obstacle_mesh(leaves, config, result);
+  timings["mesh"] = ms_since(stage);
+  // 5. The 2D traversability grid.
+  stage = Clock::now();
+  result.grid = navigable_detail::build_grid(leaves, result.spaces, config);
+  timings["grid"] = ms_since(stage);
+  result.leaves = std::move(leaves.leaves);
+  timings["total"] = ms_since(start);
+  return result;
+}
+
+std::vector<std::int32_t> navigable_labels(const NavigableSpaceResult& result, const OccupancyMap& map, const PointCloud& cloud,
+                                           const Eigen::Isometry3d& T_map_cloud) {
+  int top_level = 0;
+  for (const NavigableLeaf& leaf : result.leaves) top_level = std::max(top_level, leaf.level);
+  std::vector<std::unordered_map<std::uint64_t, std::int32_t>> space_of_leaf(static_cast<std::size_t>(top_level + 1));
+  for (const NavigableLeaf& leaf : result.leaves)
+    if (leaf.space >= 0) space_of_leaf[static_cast<std::size_t>(leaf.level)].emplace(navigable_detail::pack_key(leaf.key), leaf.space);
+  std::vector<std::int32_t> labels(cloud.size(), -1);
+  const Eigen::Isometry3d T_map_points = T_map_cloud * Eigen::Translation3d(cloud.origin);
+  for (const std::size_t i : finite_indices(cloud)) {
+    const Eigen::Vector3i cell = map.key_at(T_map_points * cloud.points[i].cast<double>());
+    if (cell.cwiseAbs().maxCoeff() >= navigable_detail::kKeyLimit) continue;
+    for (int level = 0; level <= top_level; ++level) {  // the leaf holding the cell is the cell or an ancestor
+      const auto& level_map = space_of_leaf[static_cast<std::size_t>(level)];
+      const auto it = level_map.find(navigable_detail::pack_key(Eigen::Vector3i(cell.x() >> level, cell.y() >> level, cell.z() >> level)));
+      if (it == level_map.end()) continue;
+      labels[i] = it->second;
+      break;
+    }
+  }
+  return labels;
+}
+
+NavigableSpacePipeline::NavigableSpacePipeline(const NavigableSpaceConfig& config) : config_((config.validate(), config)), map_(config.map) {}
+
+NavigableSpaceUpdate NavigableSpacePipeline::update(const PointCloud& cloud, const Eigen::Isometry3d& T_map_cloud) {
+  cloud.check_consistent();
+  const auto start = Clock::now();
+  // The scan into the map: hits, misses and near misses along each ray.
+  const Eigen::Isometry3d T_map_points = T_map_cloud * Eigen::Translation3d(cloud.origin);
+  const std::vector<std::size_t> kept = finite_indices(cloud);
+  std::vector<Eigen::Vector3f> points_map;
+  points_map.reserve(kept.size());
+  for (const std::size_t i : kept) {
+    const Eigen::Vector3d p = T_map_points * cloud.points[i].cast<double>();
+    require_near_map_origin(p, config_.map.resolution, "navigable space", "a point");
+    points_map.push_back(p.cast<float>());
+  }
+  const Eigen::Vector3d sensor_map = T_map_points * cloud.sensor_origin();
+  require_near_map_origin(sensor_map, config_.map.resolution, "navigable space", "the sensor");
+  if (!points_map.empty()) (void)map_.insert(points_map, sensor_map.cast<float>());
+  const double map_ms = ms_since(start);
+
+  NavigableSpaceUpdate update;
+  update.result = extract_navigable_space(map_, config_);
+  update.result.document.timings_ms["map"] = map_ms;
+  update.labels = navigable_labels(update.result, map_, cloud, T_map_cloud);
+  update.result.document.timings_ms["total"] = ms_since(start);
+  return update;
+}
+
+}  // namespace planemap
