@@ -31,6 +31,7 @@ planemap_add_test_suite(config)
 planemap_add_test_suite(pipeline planemap::sim)
 planemap_add_test_suite(evaluation planemap::pipeline)
 planemap_add_test_suite(city planemap::io planemap::sim)
+planemap_add_test_suite(navigable planemap::evaluation planemap::sim)
 
 # find_package(planemap) + planemap::core from an installed tree.
 if(TARGET planemap::sim AND TARGET planemap::io)

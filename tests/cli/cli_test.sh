@@ -136,6 +136,23 @@ expect 2 "city: out-of-range config" -- "$planemap" --config "$work/city_bad.yam
 check "city: message names the parameter" grep -q "merge.max_angle_deg" "$work/err"
 expect 3 "city: poses count mismatch" -- "$planemap" city "$work/street/scan_000000.pcd" --poses "$work/street/poses.txt" -o "$work/city3"
 
+# navigable: the stairs scan above, and the two-scan street drive with its poses.
+expect 0 "navigable" -- "$planemap" navigable "$work/sim/scan_000000.pcd" -o "$work/nav" --labels-out
+check "navigable wrote every output" test -s "$work/nav/navigable.json" -a -s "$work/nav/patches.ply" -a -s "$work/nav/obstacles.ply" \
+  -a -s "$work/nav/traversability.pgm" -a -s "$work/nav/traversability.yaml" -a -s "$work/nav/navigable.png" -a -s "$work/nav/labels.bin"
+check "navigable regions are navigable" grep -q '"kind": "navigable"' "$work/nav/navigable.json"
+check "navigable labels: one int32 per point" test "$(stat -c %s "$work/nav/labels.bin")" -eq $((129720 * 4))
+check "traversability yaml is map_server's" grep -q "image: traversability.pgm" "$work/nav/traversability.yaml"
+check "traversability pgm is binary P5" test "$(head -c 2 "$work/nav/traversability.pgm")" = "P5"
+check "navigable: no temporary files left" test -z "$(find "$work/nav" -name '.*.tmp.*')"
+expect 0 "navigable with poses" -- "$planemap" --quiet navigable "$work/street"/scan_00000[01].pcd --poses "$work/street/poses.txt" -o "$work/nav_street"
+check "navigable street has a space" grep -q '"kind": "navigable"' "$work/nav_street/navigable.json"
+expect 3 "navigable: missing input" -- "$planemap" navigable "$work/missing_scan.pcd" -o "$work/nav2"
+check "navigable: message names the missing file" grep -q "missing_scan.pcd" "$work/err"
+printf 'navigable:\n  max_step_height: -1\n' >"$work/nav_bad.yaml"
+expect 2 "navigable: out-of-range config" -- "$planemap" --config "$work/nav_bad.yaml" navigable "$work/sim/scan_000000.pcd" -o "$work/nav2"
+check "navigable: message names the parameter" grep -q "max_step_height" "$work/err"
+
 expect 0 "demo" -- "$planemap" demo -o "$work/demo"
 check "demo found regions" test "$(grep -c '"kind": "plane"' "$work/demo/regions.json")" -ge 5
 check "demo wrote every output" test -s "$work/demo/demo.png" -a -s "$work/demo/labels.bin" -a -s "$work/demo/regions.ply" -a -s "$work/demo/scan.ply"

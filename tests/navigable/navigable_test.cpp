@@ -1,0 +1,316 @@
+// Navigable space: cube-plane cuts against hand-computed polygons, the merge rule on constructed
+// neighbour pairs, the obstacle mesh against a brute-force Gabriel check, and end to end on
+// constructed steps and ramps and on the simulated scenes against ground truth.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+
+#include "planemap/error.hpp"
+#include "planemap/navigable_evaluation.hpp"
+#include "planemap/navigable_space.hpp"
+#include "planemap/polygon.hpp"
+#include "planemap/simulate.hpp"
+
+namespace planemap {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+double polygon_area(const Polygon3d& polygon, const Eigen::Vector3d& normal) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < polygon.size(); ++k) sum += polygon[k].cross(polygon[(k + 1) % polygon.size()]);
+  return 0.5 * sum.dot(normal.normalized());  // > 0 when CCW seen from the normal
+}
+
+TEST(CubePlaneCut, HorizontalPlaneGivesTheSquare) {
+  const Polygon3d cut = cube_plane_cut(Eigen::Vector3d::Zero(), 1.0, Eigen::Vector3d::UnitZ(), 0.25);
+  ASSERT_EQ(cut.size(), 4U);
+  for (const auto& p : cut) EXPECT_NEAR(p.z(), 0.25, 1e-12);
+  EXPECT_NEAR(polygon_area(cut, Eigen::Vector3d::UnitZ()), 1.0, 1e-12);  // CCW from the normal
+}
+
+TEST(CubePlaneCut, CornerPlaneGivesATriangleAndTheMiddleOneAHexagon) {
+  const Eigen::Vector3d n(1, 1, 1);
+  const Polygon3d triangle = cube_plane_cut(Eigen::Vector3d::Zero(), 1.0, n, 0.5);  // x + y + z = 0.5
+  ASSERT_EQ(triangle.size(), 3U);
+  EXPECT_NEAR(polygon_area(triangle, n), std::sqrt(3.0) / 8.0, 1e-12);  // equilateral, side 0.5 sqrt(2)
+  const Polygon3d hexagon = cube_plane_cut(Eigen::Vector3d::Zero(), 1.0, n, 1.5);
+  ASSERT_EQ(hexagon.size(), 6U);
+  EXPECT_NEAR(polygon_area(hexagon, n), 3.0 * std::sqrt(3.0) / 4.0, 1e-12);  // regular, side sqrt(2)/2
+  for (const auto& p : hexagon) EXPECT_NEAR(p.sum(), 1.5, 1e-12);
+}
+
+TEST(CubePlaneCut, TiltedPlaneThroughTwoFacesGivesARectangle) {
+  // z = 0.5 + 0.2 (x - 0.5) in a cube of edge 2 at (-1, -1, -1) (the paper's p1..p4).
+  const Eigen::Vector3d n = Eigen::Vector3d(-0.2, 0.0, 1.0);
+  const Polygon3d cut = cube_plane_cut(Eigen::Vector3d(-1, -1, -1), 2.0, n, 0.5 - 0.1);
+  ASSERT_EQ(cut.size(), 4U);
+  EXPECT_NEAR(polygon_area(cut, n), 2.0 * 2.0 * std::sqrt(1.04), 1e-9);
+}
+
+TEST(CubePlaneCut, MissesAndTouchesAreEmpty) {
+  EXPECT_TRUE(cube_plane_cut(Eigen::Vector3d::Zero(), 1.0, Eigen::Vector3d::UnitZ(), 2.0).empty());
+  EXPECT_TRUE(cube_plane_cut(Eigen::Vector3d::Zero(), 1.0, Eigen::Vector3d(1, 1, 1), 0.0).empty());  // one corner
+  EXPECT_TRUE(cube_plane_cut(Eigen::Vector3d::Zero(), 1.0, Eigen::Vector3d(1, 1, 0), 0.0).empty());  // one edge
+  EXPECT_EQ(cube_plane_cut(Eigen::Vector3d::Zero(), 1.0, Eigen::Vector3d::UnitZ(), 0.0).size(), 4U);  // a face
+  EXPECT_TRUE(cube_plane_cut(Eigen::Vector3d::Zero(), 0.0, Eigen::Vector3d::UnitZ(), 0.0).empty());
+}
+
+TEST(ClipToBox, ClipsAConvexPolygon) {
+  const Polygon3d square{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  const Polygon3d clipped = clip_to_box(square, Eigen::Vector3d(0.5, -1, -1), Eigen::Vector3d(2, 0.25, 1));
+  EXPECT_NEAR(polygon_area(clipped, Eigen::Vector3d::UnitZ()), 0.5 * 0.25, 1e-12);
+  EXPECT_TRUE(clip_to_box(square, Eigen::Vector3d(2, 2, -1), Eigen::Vector3d(3, 3, 1)).empty());
+}
+
+// Two 0.2 m leaves side by side along x (b at x + 0.2), planes given as heights.
+bool connect_side_by_side(double height_a, double height_b, double slope_b_deg = 0.0, double dz_b = 0.0) {
+  NavigableSpaceConfig config;
+  const Eigen::Vector3d n_b = Eigen::Vector3d(-std::sin(slope_b_deg * kDeg), 0.0, std::cos(slope_b_deg * kDeg));
+  // Plane b passes through (0.2, 0.1, height_b) on the shared face.
+  return leaves_connect(Eigen::Vector3d(0, 0, 0), 0.2, Eigen::Vector3d::UnitZ(), height_a, Eigen::Vector3d(0.2, 0, dz_b), 0.2, n_b,
+                        n_b.dot(Eigen::Vector3d(0.2, 0.1, height_b)), config);
+}
+
+TEST(LeavesConnect, MergeRuleOnConstructedPairs) {
+  EXPECT_TRUE(connect_side_by_side(0.10, 0.10));          // one floor
+  EXPECT_TRUE(connect_side_by_side(0.10, 0.13));          // a 3 cm step, below the 5 cm limit
+  EXPECT_FALSE(connect_side_by_side(0.05, 0.15));         // a 10 cm step
+  EXPECT_TRUE(connect_side_by_side(0.10, 0.10, 10.0));    // a ramp starting at the shared face
+  // The ramp's plane must reach the shared face: a plane that crosses it above the cube does not.
+  EXPECT_FALSE(connect_side_by_side(0.10, 0.25));
+  // Not touching: b one leaf further.
+  NavigableSpaceConfig config;
+  EXPECT_FALSE(leaves_connect(Eigen::Vector3d(0, 0, 0), 0.2, Eigen::Vector3d::UnitZ(), 0.1, Eigen::Vector3d(0.4, 0, 0), 0.2,
+                              Eigen::Vector3d::UnitZ(), 0.1, config));
+  // Stacked: a floor at 0.199 in the lower leaf and at 0.201 in the upper one is one surface.
+  EXPECT_TRUE(leaves_connect(Eigen::Vector3d(0, 0, 0), 0.2, Eigen::Vector3d::UnitZ(), 0.199, Eigen::Vector3d(0, 0, 0.2), 0.2,
+                             Eigen::Vector3d::UnitZ(), 0.201, config));
+  // A larger neighbour (0.4 m) touching along part of a face.
+  EXPECT_TRUE(leaves_connect(Eigen::Vector3d(0, 0, 0), 0.2, Eigen::Vector3d::UnitZ(), 0.1, Eigen::Vector3d(0.2, -0.2, 0), 0.4,
+                             Eigen::Vector3d::UnitZ(), 0.11, config));
+}
+
+bool inside_diametral_sphere(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  // Circumcentre of abc in its plane.
+  const Eigen::Vector3d ab = b - a, ac = c - a, n = ab.cross(ac);
+  const Eigen::Vector3d centre = a + (ac.squaredNorm() * n.cross(ab) + ab.squaredNorm() * ac.cross(n)) / (2.0 * n.squaredNorm());
+  return (p - centre).norm() < (a - centre).norm() * (1.0 - 1e-9);
+}
+
+TEST(DelaunaySurfaceMesh, KeepsShortGabrielFacetsOfANoisySurface) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 400; ++i) {  // a wavy 0.6 x 0.6 m surface, ~3 cm spacing
+    const double x = 0.6 * u(rng), y = 0.6 * u(rng);
+    points.emplace_back(x, y, 0.05 * std::sin(6.0 * x) + noise(rng));
+  }
+  const TriangleMesh mesh = delaunay_surface_mesh(points, 0.09, 3.0);
+  ASSERT_EQ(mesh.vertices.size(), points.size());
+  ASSERT_GT(mesh.triangles.size(), 300U);
+  std::set<std::int32_t> used;
+  for (const auto& t : mesh.triangles) {
+    const auto& a = points[static_cast<std::size_t>(t[0])];
+    const auto& b = points[static_cast<std::size_t>(t[1])];
+    const auto& c = points[static_cast<std::size_t>(t[2])];
+    EXPECT_LE(std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}), 0.09 + 1e-12);
+    // Brute force: no other input point inside the facet's diametral sphere (Gabriel).
+    for (std::size_t q = 0; q < points.size(); ++q) {
+      if (static_cast<std::int32_t>(q) == t[0] || static_cast<std::int32_t>(q) == t[1] || static_cast<std::int32_t>(q) == t[2]) continue;
+      ASSERT_FALSE(inside_diametral_sphere(points[q], a, b, c)) << "point " << q << " inside a kept facet's diametral sphere";
+    }
+    used.insert(t.begin(), t.end());
+  }
+  EXPECT_GT(used.size(), points.size() * 9 / 10);  // the mesh reaches almost every sample
+}
+
+TEST(DelaunaySurfaceMesh, DoesNotBridgeObjectsFartherApartThanTheBound) {
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) {
+      points.emplace_back(0.02 * i, 0.02 * j, 0.0);         // object 1: x in [0, 0.18]
+      points.emplace_back(0.30 + 0.02 * i, 0.02 * j, 0.001 * i);  // object 2, 12 cm away
+    }
+  const TriangleMesh mesh = delaunay_surface_mesh(points, 0.09, 3.0);
+  EXPECT_FALSE(mesh.triangles.empty());
+  for (const auto& t : mesh.triangles) {
+    const bool first = points[static_cast<std::size_t>(t[0])].x() < 0.25;
+    for (const std::int32_t v : t) EXPECT_EQ(points[static_cast<std::size_t>(v)].x() < 0.25, first);
+  }
+}
+
+TEST(DelaunaySurfaceMesh, DegenerateAndBadInput) {
+  EXPECT_TRUE(delaunay_surface_mesh({}, 0.1, 3.0).triangles.empty());
+  EXPECT_TRUE(delaunay_surface_mesh({Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()}, 0.1, 3.0).triangles.empty());
+  const std::vector<Eigen::Vector3d> same(10, Eigen::Vector3d(1, 2, 3));  // 10 duplicates
+  EXPECT_TRUE(delaunay_surface_mesh(same, 0.1, 3.0).triangles.empty());
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 20; ++i) line.emplace_back(0.01 * i, 0.0, 0.0);
+  EXPECT_TRUE(delaunay_surface_mesh(line, 0.1, 3.0).triangles.empty());
+  EXPECT_THROW((void)delaunay_surface_mesh({Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}, 0.1, 3.0),
+               InvalidArgument);
+  EXPECT_THROW((void)delaunay_surface_mesh(line, 0.0, 3.0), InvalidArgument);
+  EXPECT_THROW((void)delaunay_surface_mesh(line, 0.1, 60.0), InvalidArgument);
+}
+
+// A constructed terrain seen from above: floor z = 0 for x < 0, then either a step of @p step
+// (with its riser) or a ramp of @p ramp_deg, both 3 m wide (y in [-1.5, 1.5]).
+PointCloud terrain(double step, double ramp_deg) {
+  PointCloud cloud;
+  std::mt19937 rng(1);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  const auto add = [&](double x, double y, double z) { cloud.points.emplace_back(x, y, z + noise(rng)); };
+  for (double x = -2.0; x < 2.0; x += 0.02) {
+    for (double y = -1.5; y < 1.5; y += 0.02) {
+      if (x < 0.0) add(x, y, 0.0);
+      else add(x, y, step + std::tan(ramp_deg * kDeg) * x);
+    }
+  }
+  for (double z = 0.0; z < step; z += 0.02)
+    for (double y = -1.5; y < 1.5; y += 0.02) add(0.0, y, z);
+  cloud.sensor_pose = Eigen::Translation3d(-3.0, 0.0, 3.0) * Eigen::Isometry3d::Identity();
+  cloud.set_unorganized();
+  return cloud;
+}
+
+// The spaces that hold the floor (x < -0.5) and the far side (x > 0.5) points.
+std::pair<std::set<std::int32_t>, std::set<std::int32_t>> spaces_of_sides(const PointCloud& cloud, const std::vector<std::int32_t>& labels) {
+  std::set<std::int32_t> floor, far;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (labels[i] < 0) continue;
+    if (cloud.points[i].x() < -0.5) floor.insert(labels[i]);
+    if (cloud.points[i].x() > 0.5) far.insert(labels[i]);
+  }
+  return {floor, far};
+}
+
+TEST(NavigableSpace, ATallStepSeparatesTwoSpacesAndALowOneDoesNot) {
+  for (const double step : {0.15, 0.03}) {
+    NavigableSpacePipeline pipeline;
+    const PointCloud cloud = terrain(step, 0.0);
+    const NavigableSpaceUpdate update = pipeline.update(cloud);
+    const auto [floor, far] = spaces_of_sides(cloud, update.labels);
+    ASSERT_EQ(floor.size(), 1U) << "step " << step;
+    ASSERT_EQ(far.size(), 1U) << "step " << step;
+    if (step > pipeline.config().max_step_height) {
+      EXPECT_NE(*floor.begin(), *far.begin()) << "a " << step << " m step must separate the spaces";
+    } else {
+      EXPECT_EQ(*floor.begin(), *far.begin()) << "a " << step << " m step is within the limit";
+    }
+  }
+}
+
+TEST(NavigableSpace, ARampWithinTheSlopeLimitJoinsTheFloorAndASteeperOneDoesNot) {
+  NavigableSpacePipeline gentle;
+  const PointCloud ramp = terrain(0.0, 10.0);
+  const NavigableSpaceUpdate joined = gentle.update(ramp);
+  const auto [floor, far] = spaces_of_sides(ramp, joined.labels);
+  ASSERT_EQ(floor.size(), 1U);
+  EXPECT_EQ(far, floor);
+  NavigableSpacePipeline steep;
+  const PointCloud wall_like = terrain(0.0, 30.0);  // above the 20 degree limit
+  const NavigableSpaceUpdate split = steep.update(wall_like);
+  const auto [floor2, far2] = spaces_of_sides(wall_like, split.labels);
+  EXPECT_EQ(floor2.size(), 1U);
+  EXPECT_TRUE(far2.empty()) << "a 30 degree slope is not navigable";
+  // The steep ramp is an obstacle: in the mesh, and occupied in the grid.
+  EXPECT_GT(split.result.obstacle_mesh.triangles.size(), 100U);
+  const TraversabilityGrid& grid = split.result.grid;
+  const int x = static_cast<int>((1.5 - grid.origin.x()) / grid.resolution), y = static_cast<int>((0.0 - grid.origin.y()) / grid.resolution);
+  EXPECT_EQ(grid.cells[static_cast<std::size_t>(y * grid.width + x)], TraversabilityGrid::kOccupied);
+  const int fx = static_cast<int>((-1.0 - grid.origin.x()) / grid.resolution);
+  EXPECT_EQ(grid.cells[static_cast<std::size_t>(y * grid.width + fx)], TraversabilityGrid::kFree);
+}
+
+TEST(NavigableSpace, RegionsContractAndOutputs) {
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceUpdate update = pipeline.update(terrain(0.15, 0.0));
+  ASSERT_EQ(update.result.document.regions.size(), 2U);
+  for (const PlanarRegion& region : update.result.document.regions) {
+    EXPECT_EQ(region.kind, "navigable");
+    EXPECT_GT(region.area, 5.0);
+    EXPECT_FALSE(region.convex_polygons.empty());
+    EXPECT_GT(region.normal.z(), 0.99);
+  }
+  const auto dir = std::filesystem::temp_directory_path() / "planemap_navigable_test";
+  std::filesystem::create_directories(dir);
+  write_traversability(dir / "t.pgm", dir / "t.yaml", update.result.grid);
+  write_mesh_ply(dir / "o.ply", update.result.obstacle_mesh);
+  write_patches_ply(dir / "p.ply", update.result);
+  std::ifstream pgm(dir / "t.pgm", std::ios::binary);
+  std::string magic, comment;
+  int width = 0, height = 0, max = 0;
+  pgm >> magic;
+  pgm.ignore();
+  std::getline(pgm, comment);
+  pgm >> width >> height >> max;
+  EXPECT_EQ(magic, "P5");
+  EXPECT_EQ(width, update.result.grid.width);
+  EXPECT_EQ(height, update.result.grid.height);
+  EXPECT_EQ(std::filesystem::file_size(dir / "t.pgm") - static_cast<std::uintmax_t>(pgm.tellg()) - 1,
+            static_cast<std::uintmax_t>(width) * static_cast<std::uintmax_t>(height));
+  std::ifstream yaml(dir / "t.yaml");
+  const std::string text((std::istreambuf_iterator<char>(yaml)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("image: t.pgm"), std::string::npos);
+  EXPECT_NE(text.find("mode: trinary"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(NavigableSpace, EmptyAndDegenerateInput) {
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceUpdate empty = pipeline.update(PointCloud{});
+  EXPECT_TRUE(empty.result.spaces.empty());
+  EXPECT_TRUE(empty.result.obstacle_mesh.triangles.empty());
+  PointCloud same;
+  same.points.assign(10, Eigen::Vector3f(1, 2, 0));  // 10 duplicate points
+  same.points.emplace_back(NAN, 0, 0);
+  same.set_unorganized();
+  const NavigableSpaceUpdate duplicates = pipeline.update(same);
+  EXPECT_TRUE(duplicates.result.spaces.empty());
+  EXPECT_EQ(duplicates.labels.size(), 11U);
+  EXPECT_EQ(duplicates.labels.back(), -1);
+}
+
+TEST(NavigableSpace, BadParametersAreRejected) {
+  NavigableSpaceConfig config;
+  config.max_step_height = -0.1;
+  EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
+  config = {};
+  config.map.resolution = -1.0;
+  EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
+  config = {};
+  config.leaf_levels = 9;
+  EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
+  const OccupancyMap map(OccupancyMapConfig{.resolution = 0.02});
+  EXPECT_THROW((void)extract_navigable_space(map, NavigableSpaceConfig{}), InvalidArgument);  // 2 cm map, 5 cm config
+}
+
+// The figures on the simulated scenes (ground truth faces and labelled points).
+void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_coverage) {
+  SimulationConfig sim_config;
+  sim_config.scene = scene;
+  sim_config.sensor = sensor;
+  const Simulation sim = simulate(sim_config);
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
+  const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, {sim.scans[0].cloud});
+  EXPECT_GE(e.coverage, min_coverage) << to_string(scene);
+  EXPECT_LE(e.on_obstacle + e.over_nothing, 0.01) << to_string(scene);
+  for (const ObstacleScore& o : e.obstacles) {
+    if (o.points < 300) continue;
+    EXPECT_GE(o.within_distance, 0.95) << to_string(scene) << ": " << o.name << " (" << o.points << " points)";
+  }
+}
+
+TEST(NavigableSpaceAccuracy, Mixed) { expect_scene_accuracy(SceneKind::kMixed, SensorKind::kSpinningLidar, 0.95); }
+TEST(NavigableSpaceAccuracy, Room) { expect_scene_accuracy(SceneKind::kRoom, SensorKind::kSpinningLidar, 0.95); }
+
+}  // namespace
+}  // namespace planemap
