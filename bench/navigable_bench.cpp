@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <string>
@@ -38,11 +39,14 @@ Simulation simulate_scene(const Scene& scene) {
   return simulate(config);
 }
 
+// The config under test: defaults, or `--set leaf_levels=5 --set max_plane_mse=2e-4 ...` style overrides.
+NavigableSpaceConfig g_config;
+
 void print_accuracy() {
   std::printf("%-7s %7s %9s %9s %9s %9s %9s  %s\n", "scene", "points", "coverage", "on_drive", "on_obst", "nothing", "spaces", "obstacles within 2 cm (min, worst object)");
   for (const auto& [name, scene] : scenes()) {
     const Simulation sim = simulate_scene(scene);
-    NavigableSpacePipeline pipeline;
+    NavigableSpacePipeline pipeline(g_config);
     const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
     std::vector<PointCloud> clouds{sim.scans[0].cloud};
     const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, clouds);
@@ -52,6 +56,10 @@ void print_accuracy() {
       if (o.within_distance < worst) worst = o.within_distance, worst_name = o.name;
     std::printf("%-7s %7zu %8.2f%% %8.2f%% %8.2f%% %8.2f%% %9zu  %.2f%% (%s)\n", name.c_str(), sim.scans[0].cloud.size(), 100 * e.coverage,
                 100 * e.on_drivable, 100 * e.on_obstacle, 100 * e.over_nothing, update.result.spaces.size(), 100 * worst, worst_name.c_str());
+    if (std::getenv("PLANEMAP_DUMP_OFF") != nullptr) {
+      for (std::size_t k = 0; k < e.over_nothing_samples.size(); k += 7)
+        std::printf("    off %.2f %.2f %.2f\n", e.over_nothing_samples[k].x(), e.over_nothing_samples[k].y(), e.over_nothing_samples[k].z());
+    }
     for (const ObstacleScore& o : e.obstacles) std::printf("    %-28s %7zu points %6.2f%%\n", o.name.c_str(), o.points, 100 * o.within_distance);
     std::printf("    timings (ms):");
     for (const auto& [stage, ms] : update.result.document.timings_ms) std::printf(" %s %.1f", stage.c_str(), ms);
@@ -62,7 +70,7 @@ void print_accuracy() {
 // Planes, merging, polygons, mesh and grid on the map of one scan (what extract_navigable_space does).
 void BM_NavigableExtract(benchmark::State& state, const std::string& name) {
   const Simulation sim = simulate_scene(scenes().at(name));
-  NavigableSpacePipeline pipeline;
+  NavigableSpacePipeline pipeline(g_config);
   (void)pipeline.update(sim.scans[0].cloud);
   std::map<std::string, double> stage_ms;
   for (auto _ : state) {
@@ -80,11 +88,14 @@ BENCHMARK_CAPTURE(BM_NavigableExtract, street, std::string("street"))->Unit(benc
 }  // namespace
 
 int main(int argc, char** argv) {
+  bool accuracy = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--accuracy") == 0) {
-      print_accuracy();
-      return 0;
-    }
+    if (std::strcmp(argv[i], "--accuracy") == 0) accuracy = true;
+    if (std::strcmp(argv[i], "--leaf-levels") == 0 && i + 1 < argc) g_config.leaf_levels = std::atoi(argv[i + 1]);
+  }
+  if (accuracy) {
+    print_accuracy();
+    return 0;
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

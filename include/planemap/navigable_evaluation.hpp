@@ -36,6 +36,7 @@ struct NavigableEvaluation {
   double on_obstacle = 0.0;         ///< ... on another face or near a non-planar object's points.
   double over_nothing = 0.0;        ///< ... on no face and near no object.
   std::vector<ObstacleScore> obstacles;  ///< Objects with at least 50 observed points, by name.
+  std::vector<Eigen::Vector3d> over_nothing_samples;  ///< Where the patches are over nothing (to look at).
 };
 
 /// Drivable faces: steppable faces of the ground, floor, ramp, platform, road and sidewalks.

@@ -43,9 +43,10 @@ struct NavigableSpaceConfig {
   /// The map (its cells are the finest leaves). 5 cm cells and a 30 m range suit a wheeled robot:
   /// the plane fits use every point whatever the cell size.
   OccupancyMapConfig map{.resolution = 0.05, .max_range = 30.0, .near_miss_radius = 0.1, .normal_mode = NormalMode::kPca};
-  /// Top leaves are 2^leaf_levels cells wide (16 x 5 cm = 0.8 m), in [0, 6]. Large leaves fit far,
-  /// sparse scan lines; where they are not planar the octree splits them.
-  int leaf_levels = 4;
+  /// Top leaves are 2^leaf_levels cells wide (32 x 5 cm = 1.6 m), in [0, 6]. Large leaves fit the
+  /// far, sparse scan lines of a LIDAR (2 m apart on the road at 20 m); where they are not planar the
+  /// octree splits them, down to single cells (bench/navigable_bench.cpp --leaf-levels compares).
+  int leaf_levels = 5;
   double max_plane_mse = 1.0e-4;    ///< sigma of eq. 3: a leaf is planar when its MSE is below this [m^2] ((1 cm)^2).
   /// ... and when every cell's mean (its points' noise averaged) is this close to the plane [m]:
   /// a small obstacle barely moves a large leaf's MSE, but its cells stand out.
@@ -108,7 +109,9 @@ struct TriangleMesh {
 struct NavigableSpace {
   std::int32_t id = -1;
   std::vector<std::int32_t> leaves;        ///< Indices into NavigableSpaceResult::leaves.
-  std::vector<Polygon3d> patches;          ///< Per leaf: its square on its plane, cut to the observed cells.
+  /// Per leaf: its square on its plane (4 corners, CCW from above), cut to its observed cells that
+  /// are not under an obstacle; empty when all of them are.
+  std::vector<Polygon3d> patches;
   double patch_area = 0.0;                 ///< Sum of the patches' areas [m^2].
 };
 

@@ -162,6 +162,7 @@ NavigableEvaluation evaluate_navigable(const NavigableSpaceResult& result, const
   for (const NavigableSpace& space : result.spaces) {
     for (std::size_t k = 0; k < space.patches.size(); ++k) {
       const Polygon3d& patch = space.patches[k];
+      if (patch.size() != 4) continue;
       const NavigableLeaf& leaf = result.leaves[static_cast<std::size_t>(space.leaves[k])];
       const auto x0 = static_cast<std::int64_t>(std::floor(patch[0].x() / cell + 0.5)), x1 = static_cast<std::int64_t>(std::floor(patch[2].x() / cell - 0.5));
       const auto y0 = static_cast<std::int64_t>(std::floor(patch[0].y() / cell + 0.5)), y1 = static_cast<std::int64_t>(std::floor(patch[2].y() / cell - 0.5));
@@ -218,6 +219,7 @@ NavigableEvaluation evaluate_navigable(const NavigableSpaceResult& result, const
     for (std::int64_t dx = -1; dx <= 1 && !near_object; ++dx)
       for (std::int64_t dy = -1; dy <= 1 && !near_object; ++dy) near_object = object_cells.count(key2(cx + dx, cy + dy)) != 0;
     (near_object ? obstacle : nothing) += 1;
+    if (!near_object) out.over_nothing_samples.push_back(s);
   }
   for (const NavigableSpace& space : result.spaces) out.patch_area += space.patch_area;
   const double n = std::max<double>(1.0, static_cast<double>(samples.size()));

@@ -142,18 +142,36 @@ double patch_area(const Polygon3d& patch, const Eigen::Vector3d& normal) {
 
 }  // namespace
 
-Polygon3d leaf_patch(const Leaves& leaves, std::int32_t index) {
+void ObstacleColumns::add(const Cell& cell) {
+  auto [it, inserted] = extent_.try_emplace(pack_key(Eigen::Vector3i(cell.key.x(), cell.key.y(), 0)), cell.mean.z(), cell.mean.z());
+  if (!inserted) {
+    it->second.first = std::min(it->second.first, cell.mean.z());
+    it->second.second = std::max(it->second.second, cell.mean.z());
+  }
+}
+
+bool ObstacleColumns::blocks(const Eigen::Vector2i& column, double z, double max_step, double robot_height) const {
+  const auto it = extent_.find(pack_key(Eigen::Vector3i(column.x(), column.y(), 0)));
+  if (it == extent_.end()) return false;
+  return it->second.second - z > max_step && it->second.first - z < robot_height;
+}
+
+Polygon3d leaf_patch(const Leaves& leaves, std::int32_t index, const ObstacleColumns& obstacles, double max_step, double robot_height) {
   const auto i = static_cast<std::size_t>(index);
   const NavigableLeaf& leaf = leaves.leaves[i];
+  // The square is cut to the footprint of the leaf's cells, less the cells under an obstacle (a
+  // wall's foot: range noise carries floor points a cell into it).
+  const double r = leaves.resolution;
   Eigen::Vector2i lo(INT32_MAX, INT32_MAX), hi(INT32_MIN, INT32_MIN);
   for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) {
-    lo = lo.cwiseMin(leaves.cells[c].key.head<2>());
-    hi = hi.cwiseMax(leaves.cells[c].key.head<2>());
+    const Cell& cell = leaves.cells[c];
+    if (obstacles.blocks(cell.key.head<2>(), cell.mean.z(), max_step, robot_height)) continue;
+    lo = lo.cwiseMin(cell.key.head<2>());
+    hi = hi.cwiseMax(cell.key.head<2>());
   }
-  const double r = leaves.resolution;
+  if (lo.x() > hi.x()) return {};
   const Eigen::Vector3d corner = leaves.lower_corner(leaf);
   const double e = leaves.edge(leaf.level);
-  // The cells' footprint lies inside the leaf's square; the square is cut to it (not past the observed surface).
   const double x0 = std::max(corner.x(), lo.x() * r), x1 = std::min(corner.x() + e, (hi.x() + 1) * r);
   const double y0 = std::max(corner.y(), lo.y() * r), y1 = std::min(corner.y() + e, (hi.y() + 1) * r);
   Polygon3d patch;
@@ -199,11 +217,16 @@ std::vector<NavigableSpace> merge_leaves(Leaves& leaves, const NavigableSpaceCon
     }
   }
   // 3. Spaces: components with their patches; the smaller than the robot needs are obstacle tops.
+  ObstacleColumns obstacles;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (navigable[i] || all[i].sparse) continue;
+    for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) obstacles.add(leaves.cells[c]);
+  }
   std::vector<double> area(n, 0.0);
   std::vector<Polygon3d> patches(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (!navigable[i]) continue;
-    patches[i] = leaf_patch(leaves, static_cast<std::int32_t>(i));
+    patches[i] = leaf_patch(leaves, static_cast<std::int32_t>(i), obstacles, config.max_step_height, config.robot_height);
     area[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(i)))] += patch_area(patches[i], all[i].normal);
   }
   std::vector<std::int32_t> roots;

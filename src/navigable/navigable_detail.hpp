@@ -1,6 +1,7 @@
 #pragma once
 // Internals of the navigable layer: the octree leaves over the map's cells and their lookup.
 
+#include <array>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -73,8 +74,21 @@ class LeafIndex {
 /// @throws InvalidArgument when the grid would exceed 4e8 cells.
 [[nodiscard]] TraversabilityGrid build_grid(const Leaves& leaves, const std::vector<NavigableSpace>& spaces, const NavigableSpaceConfig& config);
 
-/// The leaf's square on its plane, cut to the x-y extent of its cells (Fig. 4's patch).
-[[nodiscard]] Polygon3d leaf_patch(const Leaves& leaves, std::int32_t index);
+/// The heights of obstacle cells per x-y column of map cells.
+class ObstacleColumns {
+ public:
+  void add(const Cell& cell);
+  /// Whether an obstacle in @p column reaches from more than @p max_step above @p z to less than
+  /// @p robot_height above it: a surface at z there is under an obstacle.
+  [[nodiscard]] bool blocks(const Eigen::Vector2i& column, double z, double max_step, double robot_height) const;
+
+ private:
+  std::unordered_map<std::uint64_t, std::pair<double, double>> extent_;  // lowest, highest cell mean z
+};
+
+/// The leaf's square on its plane (Fig. 4's patch), cut to the x-y footprint of its cells that are
+/// not under an obstacle; empty when all are.
+[[nodiscard]] Polygon3d leaf_patch(const Leaves& leaves, std::int32_t index, const ObstacleColumns& obstacles, double max_step, double robot_height);
 
 /// Height of the plane normal . x = offset above (x, y); the normal must not be horizontal.
 [[nodiscard]] inline double plane_height(const Eigen::Vector3d& normal, double offset, double x, double y) noexcept {

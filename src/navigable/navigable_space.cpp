@@ -79,7 +79,8 @@ PlanarRegion space_region(const Leaves& leaves, const NavigableSpace& space, con
   for (std::size_t k = 0; k < space.leaves.size(); ++k) {
     const auto i = static_cast<std::size_t>(space.leaves[k]);
     const NavigableLeaf& leaf = leaves.leaves[i];
-    normal_sum += leaf.normal * (space.patches[k][1].x() - space.patches[k][0].x()) * (space.patches[k][2].y() - space.patches[k][1].y());
+    const Polygon3d& patch = space.patches[k];
+    if (patch.size() == 4) normal_sum += leaf.normal * (patch[1].x() - patch[0].x()) * (patch[2].y() - patch[1].y());
     point_sum += leaf.mean * static_cast<double>(leaf.num_points);
     region.num_points += leaf.num_points;
     for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) columns.push_back(leaves.cells[c].mean.head<2>());

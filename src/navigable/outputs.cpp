@@ -106,6 +106,7 @@ TraversabilityGrid build_grid(const Leaves& leaves, const std::vector<NavigableS
     for (std::size_t k = 0; k < space.leaves.size(); ++k) {
       const NavigableLeaf& leaf = leaves.leaves[static_cast<std::size_t>(space.leaves[k])];
       const Polygon3d& patch = space.patches[k];
+      if (patch.size() != 4) continue;  // all its cells are under obstacles
       const int x0 = column(patch[0].x() + 0.5 * grid.resolution), x1 = column(patch[2].x() - 0.5 * grid.resolution);
       const int y0 = row(patch[0].y() + 0.5 * grid.resolution), y1 = row(patch[2].y() - 0.5 * grid.resolution);
       for (int y = y0; y <= y1; ++y) {
@@ -161,7 +162,8 @@ void write_mesh_ply(const std::filesystem::path& file, const TriangleMesh& mesh)
 
 void write_patches_ply(const std::filesystem::path& file, const NavigableSpaceResult& result) {
   std::size_t num_patches = 0;
-  for (const NavigableSpace& space : result.spaces) num_patches += space.patches.size();
+  for (const NavigableSpace& space : result.spaces)
+    for (const Polygon3d& patch : space.patches) num_patches += patch.size() == 4 ? 1 : 0;
   write_file_atomically(file, [&](std::ostream& out) {
     out << "ply\nformat binary_little_endian 1.0\ncomment planemap navigable patches (map frame, metres)\n"
         << "element vertex " << 4 * num_patches << "\nproperty double x\nproperty double y\nproperty double z\n"
@@ -170,6 +172,7 @@ void write_patches_ply(const std::filesystem::path& file, const NavigableSpaceRe
     for (const NavigableSpace& space : result.spaces) {
       const auto rgb = label_color(space.id);
       for (const Polygon3d& patch : space.patches) {
+        if (patch.size() != 4) continue;
         for (const Eigen::Vector3d& v : patch) {
           put(out, v.x());
           put(out, v.y());
@@ -180,7 +183,8 @@ void write_patches_ply(const std::filesystem::path& file, const NavigableSpaceRe
     }
     std::int32_t vertex = 0;
     for (const NavigableSpace& space : result.spaces) {
-      for (std::size_t k = 0; k < space.patches.size(); ++k) {
+      for (const Polygon3d& patch : space.patches) {
+        if (patch.size() != 4) continue;
         put(out, static_cast<std::uint8_t>(4));
         for (int c = 0; c < 4; ++c) put(out, vertex++);
         put(out, space.id);
