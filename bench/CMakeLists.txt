@@ -9,6 +9,11 @@ foreach(source ${bench_sources})
   planemap_set_warnings(planemap_${name})
 endforeach()
 
+# The obstacle-mesh peer (CGAL's advancing-front reconstruction) is compiled into the navigable bench.
+if(TARGET planemap_navigable_bench)
+  target_link_libraries(planemap_navigable_bench PRIVATE CGAL::CGAL)
+endif()
+
 # PCL peer of the planar-region pipeline (normals + RegionGrowing + ConvexHull), benchmarks and
 # reference only: linked into planemap_planar_region_bench and planemap_peer_accuracy, never into
 # the library. Only the components it uses are requested (Debian's full PCL config drags in VTK/Qt);

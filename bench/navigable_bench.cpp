@@ -3,8 +3,13 @@
 //
 //   build/ci/bench/planemap_navigable_bench --benchmark_min_time=2s     (Google Benchmark, medians)
 //   build/ci/bench/planemap_navigable_bench --accuracy                    (prints the accuracy table)
+//   build/ci/bench/planemap_navigable_bench --mesh-peer                   (obstacle mesh vs CGAL advancing front)
 
+#include <CGAL/Advancing_front_surface_reconstruction.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <benchmark/benchmark.h>
+
+#include <chrono>
 
 #include <cstdio>
 #include <cstdlib>
@@ -41,6 +46,50 @@ Simulation simulate_scene(const Scene& scene) {
 
 // The config under test: defaults, or `--set leaf_levels=5 --set max_plane_mse=2e-4 ...` style overrides.
 NavigableSpaceConfig g_config;
+
+// The peer: CGAL's advancing-front surface reconstruction on the same obstacle points.
+TriangleMesh advancing_front(const std::vector<Eigen::Vector3d>& points) {
+  using Point = CGAL::Exact_predicates_inexact_constructions_kernel::Point_3;
+  std::vector<Point> input;
+  input.reserve(points.size());
+  for (const auto& p : points) input.emplace_back(p.x(), p.y(), p.z());
+  std::vector<std::array<std::size_t, 3>> facets;
+  CGAL::advancing_front_surface_reconstruction(input.begin(), input.end(), std::back_inserter(facets));
+  TriangleMesh mesh;
+  mesh.vertices = points;
+  for (const auto& f : facets) mesh.triangles.push_back({static_cast<std::int32_t>(f[0]), static_cast<std::int32_t>(f[1]), static_cast<std::int32_t>(f[2])});
+  return mesh;
+}
+
+// Share of the scene's obstacle points within 2 cm of a mesh, over the objects with >= 300 points.
+double meshed_fraction(const NavigableEvaluation& e) {
+  std::size_t points = 0;
+  double near = 0.0;
+  for (const ObstacleScore& o : e.obstacles) {
+    if (o.points < 300) continue;
+    points += o.points;
+    near += o.within_distance * static_cast<double>(o.points);
+  }
+  return points == 0 ? 0.0 : near / static_cast<double>(points);
+}
+
+void print_mesh_comparison() {
+  std::printf("%-7s %8s | %12s %10s | %12s %10s\n", "scene", "points", "ours ms", "within 2cm", "AFSR ms", "within 2cm");
+  for (const auto& [name, scene] : scenes()) {
+    const Simulation sim = simulate_scene(scene);
+    NavigableSpacePipeline pipeline(g_config);
+    NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
+    const std::vector<PointCloud> clouds{sim.scans[0].cloud};
+    const double ours_ms = update.result.document.timings_ms.at("mesh");
+    const double ours = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
+    const auto start = std::chrono::steady_clock::now();
+    update.result.obstacle_mesh = advancing_front(update.result.obstacle_points);
+    const double peer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double peer = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
+    std::printf("%-7s %8zu | %12.1f %9.2f%% | %12.1f %9.2f%%\n", name.c_str(), update.result.obstacle_points.size(), ours_ms, 100 * ours, peer_ms,
+                100 * peer);
+  }
+}
 
 void print_accuracy() {
   std::printf("%-7s %7s %9s %9s %9s %9s %9s  %s\n", "scene", "points", "coverage", "on_drive", "on_obst", "nothing", "spaces", "obstacles within 2 cm (min, worst object)");
@@ -91,6 +140,10 @@ int main(int argc, char** argv) {
   bool accuracy = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--accuracy") == 0) accuracy = true;
+    if (std::strcmp(argv[i], "--mesh-peer") == 0) {
+      print_mesh_comparison();
+      return 0;
+    }
     if (std::strcmp(argv[i], "--leaf-levels") == 0 && i + 1 < argc) g_config.leaf_levels = std::atoi(argv[i + 1]);
   }
   if (accuracy) {

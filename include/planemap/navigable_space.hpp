@@ -133,6 +133,9 @@ struct NavigableSpaceResult {
   std::vector<NavigableSpace> spaces;
   RegionsDocument document;   ///< One "navigable" region per space: boundary and convex polygons on the surface.
   TriangleMesh obstacle_mesh;
+  /// One point per cell of every obstacle leaf (the mean of its points): the obstacles as points,
+  /// e.g. for another mesher or for voxel descriptors.
+  std::vector<Eigen::Vector3d> obstacle_points;
   TraversabilityGrid grid;
   std::size_t num_obstacle_points = 0;   ///< Points of non-planar obstacle leaves triangulated (one per cell).
   std::size_t num_obstacle_patches = 0;  ///< Planar obstacle leaves (walls, steep faces) meshed by their cut polygon.

@@ -121,6 +121,7 @@ TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& con
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
     const NavigableLeaf& leaf = leaves.leaves[i];
     if (leaf.cls != LeafClass::kObstacle) continue;
+    for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) result.obstacle_points.push_back(leaves.cells[c].mean);
     if (!leaf.planar) {
       for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) points.push_back(leaves.cells[c].mean);
       continue;
