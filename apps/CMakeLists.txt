@@ -7,6 +7,16 @@ file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planemap/*.c
 add_executable(planemap ${cli_sources})
 target_link_libraries(planemap PRIVATE planemap::core planemap::config CLI11::CLI11 nlohmann_json::nlohmann_json)
 planemap_set_warnings(planemap)
+# planemap view's server: cpp-httplib (Debian libcpp-httplib-dev, header only); without it, --html only.
+find_path(PLANEMAP_HTTPLIB_INCLUDE_DIR httplib.h)
+find_package(Threads REQUIRED)
+if(PLANEMAP_HTTPLIB_INCLUDE_DIR)
+  target_include_directories(planemap SYSTEM PRIVATE ${PLANEMAP_HTTPLIB_INCLUDE_DIR})
+  target_compile_definitions(planemap PRIVATE PLANEMAP_HAVE_HTTPLIB=1)
+  target_link_libraries(planemap PRIVATE Threads::Threads)
+else()
+  message(STATUS "planemap: cpp-httplib not found: `planemap view` will only write --html files")
+endif()
 # The tool lands next to the build tree's root so that the README's commands are short.
 set_target_properties(planemap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS planemap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -11,7 +11,12 @@ build_packages=(
   build-essential cmake pkg-config git
   libeigen3-dev liblzf-dev nlohmann-json3-dev libyaml-cpp-dev libpng-dev libcli11-dev
   libcgal-dev libgmp-dev libmpfr-dev libnanoflann-dev liboctomap-dev libtbb-dev
+  libcpp-httplib-dev  # planemap view's loopback server
 )
+# The viewer page is bundled from viewer/ (three.js, esbuild) by node at build time. A node that is
+# already installed (e.g. from another repository, with its own npm) is used as it is.
+command -v node >/dev/null || build_packages+=(nodejs)
+command -v npm >/dev/null || build_packages+=(npm)
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-dev pybind11-dev python3-pytest python3-matplotlib
@@ -19,6 +24,7 @@ test_packages=(
   # Peers: reference files and comparisons in tests and benchmarks only, never in the core library.
   # libpcl-dev: the PCL planar-regions peer in bench/ (normals + RegionGrowing + ConvexHull).
   pcl-tools libpcl-dev python3-open3d
+  chromium  # the viewer's browser test (playwright-core drives /usr/bin/chromium)
 )
 
 packages=("${build_packages[@]}")
@@ -28,8 +34,21 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# viewer/node_modules from the npm registry, exactly as package-lock.json says (skipped when done).
+install_viewer_modules() {
+  local viewer
+  viewer="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/viewer"
+  if [[ -f "$viewer/node_modules/.package-lock.json" && "$viewer/node_modules/.package-lock.json" -nt "$viewer/package-lock.json" ]]; then
+    echo "install-deps: viewer/node_modules up to date"
+    return
+  fi
+  echo "install-deps: npm ci in viewer/"
+  (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error)
+}
+
 if ((${#missing[@]} == 0)); then
   echo "install-deps: all ${#packages[@]} packages already installed"
+  install_viewer_modules
   exit 0
 fi
 
@@ -42,4 +61,5 @@ echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 "${as_root[@]}" apt-get update -qq
 "${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+install_viewer_modules
 echo "install-deps: done"

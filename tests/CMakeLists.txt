@@ -32,6 +32,7 @@ planemap_add_test_suite(pipeline planemap::sim)
 planemap_add_test_suite(evaluation planemap::pipeline)
 planemap_add_test_suite(city planemap::io planemap::sim)
 planemap_add_test_suite(navigable planemap::evaluation planemap::sim)
+planemap_add_test_suite(viewer)
 
 # find_package(planemap) + planemap::core from an installed tree.
 if(TARGET planemap::sim AND TARGET planemap::io)
@@ -45,4 +46,18 @@ endif()
 if(TARGET planemap)
   add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:planemap>)
   set_tests_properties(cli PROPERTIES TIMEOUT 300 LABELS cli)
+endif()
+
+# The viewer page in headless Chromium, driven by playwright-core from viewer/node_modules; it skips
+# (exit 77) with a message when /usr/bin/chromium or viewer/node_modules is missing.
+if(TARGET planemap)
+  find_program(PLANEMAP_NODE NAMES node nodejs)
+  if(PLANEMAP_NODE)
+    add_test(NAME viewer COMMAND ${PLANEMAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.mjs
+                                 $<TARGET_FILE:planemap> ${PROJECT_SOURCE_DIR}/viewer)
+    set_tests_properties(viewer PROPERTIES TIMEOUT 600 LABELS viewer SKIP_RETURN_CODE 77)
+  else()
+    add_test(NAME viewer COMMAND ${CMAKE_COMMAND} -E echo "viewer test skipped: node not found (scripts/install-deps.sh)")
+    set_tests_properties(viewer PROPERTIES LABELS viewer SKIP_REGULAR_EXPRESSION "skipped")
+  endif()
 endif()

@@ -8,6 +8,7 @@
 #include "planemap/regions.hpp"
 #include "planemap/render.hpp"
 #include "planemap/simulate.hpp"
+#include "planemap/viewer.hpp"
 
 namespace planemap::cli {
 
@@ -48,6 +49,20 @@ void add_demo_command(CLI::App& app, Context& context) {
     write_regions_ply(output / "regions.ply", run.last.document);
     write_cloud(output / "scan.ply", cloud);
     write_png(output / "demo.png", render_regions(cloud, last_labels, run.last.document, regions_config, context.config.render));
+    // The viewer page next to the JSON: every sweep coloured by region, the regions' polygons.
+    const std::filesystem::path viewer_file = output / "viewer.html";
+    if (viewer_page_available()) {
+      ViewerScene scene;
+      scene.title = "planemap demo: " + std::string(to_string(simulation.config.scene));
+      auto begin = run.labels.begin();  // labels of all sweeps, one after the other
+      for (std::size_t i = 0; i < clouds.size(); ++i) {
+        const auto end = begin + static_cast<std::ptrdiff_t>(clouds[i].size());
+        add_viewer_cloud(scene, clouds[i], "sweep " + std::to_string(i), std::vector<std::int32_t>(begin, end));
+        begin = end;
+      }
+      scene.regions.push_back({"regions.json", run.last.document});
+      write_viewer_html(viewer_file, scene);
+    }
     if (context.quiet) return;
     std::cout << "planemap demo: scene '" << to_string(simulation.config.scene) << "' seen by the "
               << to_string(simulation.config.sensor) << " sensor\n"
@@ -58,6 +73,11 @@ void add_demo_command(CLI::App& app, Context& context) {
               << "  wrote:       " << (output / "regions.json").string() << ", labels.bin, regions.ply, scan.ply,"
               << " scan_000000.pcd, ground_truth.json, demo.png\n";
     print_regions_summary(run.last, clouds.size(), cloud.size() * clouds.size());
+    if (viewer_page_available()) {
+      std::cout << "  viewer:      " << viewer_file.string() << " (open it in a browser)\n";
+    } else {
+      std::cout << "  viewer:      not written: this planemap was built without the viewer page (npm ci in viewer/)\n";
+    }
     std::cout
               << "  total:       " << static_cast<int>(elapsed_ms(start)) << " ms\n";
   });

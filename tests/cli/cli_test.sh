@@ -158,5 +158,21 @@ check "demo found regions" test "$(grep -c '"kind": "plane"' "$work/demo/regions
 check "demo wrote every output" test -s "$work/demo/demo.png" -a -s "$work/demo/labels.bin" -a -s "$work/demo/regions.ply" -a -s "$work/demo/scan.ply"
 check "no temporary files left" test -z "$(find "$work/demo" -name '.*.tmp.*')"
 
+# planemap view (the page itself is tested in a browser by tests/viewer/viewer_test.mjs).
+expect 0 "view help" -- "$planemap" view --help
+check "view help gives the input rules" grep -q "12 numbers" "$work/out"
+expect 3 "view: missing input" -- "$planemap" view --html "$work/v.html" "$work/missing.pcd"
+check "view: message names the file" grep -q "missing.pcd" "$work/err"
+expect 3 "view: labels that fit no cloud" -- "$planemap" view --html "$work/v.html" "$work/sim/scan_000000.pcd" "$work/demo/labels.bin"
+check "view: message names the labels file" grep -q "labels.bin: .* fit no" "$work/err"
+expect 2 "view: bad port" -- "$planemap" view --port 70000 "$work/demo/regions.json"
+if grep -q "viewer: .*viewer.html" <(cd "$work" && "$planemap" demo --scans 1 -o "$work/demo1"); then
+  check "demo wrote the viewer page" test -s "$work/demo1/viewer.html"
+  expect 0 "view --html" -- "$planemap" view --html "$work/v.html" "$work/demo/regions.json" "$work/demo/scan_000000.pcd"
+  check "view --html wrote the page with its scene" grep -q "planemap.viewer/1" "$work/v.html"
+else
+  echo "cli: this planemap has no viewer page (npm ci in viewer/): view --html not tested"
+fi
+
 echo "cli: $passed passed, $failed failed"
 [[ $failed -eq 0 ]]
