@@ -7,13 +7,16 @@ file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planemap/*.c
 add_executable(planemap ${cli_sources})
 target_link_libraries(planemap PRIVATE planemap::core planemap::config CLI11::CLI11 nlohmann_json::nlohmann_json)
 planemap_set_warnings(planemap)
-# planemap view's server: cpp-httplib (Debian libcpp-httplib-dev, header only); without it, --html only.
-find_path(PLANEMAP_HTTPLIB_INCLUDE_DIR httplib.h)
-find_package(Threads REQUIRED)
-if(PLANEMAP_HTTPLIB_INCLUDE_DIR)
-  target_include_directories(planemap SYSTEM PRIVATE ${PLANEMAP_HTTPLIB_INCLUDE_DIR})
+# planemap view's server: cpp-httplib (Debian libcpp-httplib-dev, through pkg-config); without it,
+# `planemap view` only writes --html files.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(PLANEMAP_HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+endif()
+if(PLANEMAP_HTTPLIB_FOUND)
+  find_package(Threads REQUIRED)
+  target_link_libraries(planemap PRIVATE PkgConfig::PLANEMAP_HTTPLIB Threads::Threads)
   target_compile_definitions(planemap PRIVATE PLANEMAP_HAVE_HTTPLIB=1)
-  target_link_libraries(planemap PRIVATE Threads::Threads)
 else()
   message(STATUS "planemap: cpp-httplib not found: `planemap view` will only write --html files")
 endif()

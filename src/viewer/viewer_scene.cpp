@@ -246,7 +246,10 @@ ViewerScene load_viewer_scene(const std::vector<std::filesystem::path>& inputs, 
       scene.clouds[i].has_sensor_pose = true;
     }
   }
-  if (!inputs.empty()) scene.title = "planemap viewer: " + inputs.front().filename().string() + (inputs.size() > 1 ? " ..." : "");
+  if (!inputs.empty()) {
+    scene.title = "planemap viewer: " + inputs.front().filename().string();
+    if (inputs.size() > 1) scene.title += " + " + std::to_string(inputs.size() - 1) + " more";
+  }
   return scene;
 }
 

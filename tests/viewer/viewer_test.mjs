@@ -8,10 +8,11 @@ import { spawn, spawnSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync, copyFileSync, readdirSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
-import { join } from 'node:path';
+import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
-const [planemap, viewerDir, screenshotCopy] = process.argv.slice(2);
+const [planemapArg, viewerArg, screenshotCopy] = process.argv.slice(2);
+const planemap = planemapArg && resolve(planemapArg), viewerDir = viewerArg && resolve(viewerArg);
 const chromiumPath = process.env.PLANEMAP_CHROMIUM || '/usr/bin/chromium';
 const skip = (why) => { console.log(`viewer test skipped: ${why}`); process.exit(77); };
 if (!planemap || !viewerDir) { console.error('usage: viewer_test.mjs PLANEMAP VIEWER_DIR [SCREENSHOT]'); process.exit(2); }
