@@ -189,10 +189,13 @@ class Viewer {
         const holes = region.holes.map((h) => ringPoints(f32(h)));
         const lineMaterial = new THREE.LineBasicMaterial({ color });
         entry.lineMaterial = lineMaterial;
+        entry.lines = [];
         for (const ring of [boundary, ...holes]) {
           if (ring.length < 2) continue;
           const line = new THREE.LineLoop(new THREE.BufferGeometry().setFromPoints(ring), lineMaterial);
           line.raycast = () => {};
+          line.renderOrder = 2;
+          entry.lines.push(line);
           this.regionGroups.boundary.add(line);
           for (const p of ring) { this.bounds.expandByPoint(p); this.regionBounds.expandByPoint(p); }
         }
@@ -389,8 +392,15 @@ class Viewer {
   restyle() {
     for (const entry of this.regions) {
       const active = entry.key === this.selected || entry.key === this.hovered;
-      if (entry.convex) entry.convex.material.opacity = active ? 0.9 : 0.55;
+      // The active region is drawn over the points so that it stands out.
+      if (entry.convex) {
+        entry.convex.material.opacity = active ? 0.9 : 0.55;
+        entry.convex.material.depthTest = !active;
+        entry.convex.renderOrder = active ? 3 : 1;
+      }
       entry.lineMaterial.color.set(active ? 0xffffff : entry.color);
+      entry.lineMaterial.depthTest = !active;
+      for (const line of entry.lines) line.renderOrder = active ? 4 : 2;
     }
     this.requestRender();
   }
