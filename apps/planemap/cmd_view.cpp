@@ -103,7 +103,8 @@ void add_view_command(CLI::App& app, Context& context) {
       "Examples:\n"
       "  planemap view demo/regions.json demo/scan_00000*.pcd demo/labels.bin     # serves http://127.0.0.1:PORT/\n"
       "  planemap view --html regions.html regions.json scan.pcd labels.bin       # one file, opens offline\n"
-      "  planemap view city/regions.json city/city.obj sim/street/poses.txt --port 8080");
+      "  planemap view city/regions.json city/city.obj sim/street/poses.txt --port 8080\n"
+      "  planemap view mixed_nav/navigable.json mixed_nav/obstacles.ply mixed/scan_000000.pcd");
   command->callback([&context] {
     ViewerLoadOptions load;
     load.apply_poses = options.apply_poses;
