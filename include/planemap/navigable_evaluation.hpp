@@ -23,7 +23,7 @@ struct NavigableEvaluationSettings {
 
 /// One obstacle (scene object: box, barrel, wall, car ...) and how much of it the mesh holds.
 struct ObstacleScore {
-  std::string name;                 ///< Object name up to its number ("box 0", "car north 3", "wall").
+  std::string name;                 ///< Object name without the face's words ("box 0", "car north 3", "wall").
   std::size_t points = 0;           ///< Its observed points.
   double within_distance = 0.0;     ///< Fraction of them within mesh_distance of the mesh.
 };

@@ -94,6 +94,9 @@ struct MapNode {
   /// scatter); NaN when point_count < 3.
   double surface_variance = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t plane_inliers = 0;                     ///< kRansac: reservoir points within ransac_inlier_distance of the plane.
+  /// Unit mean of the directions from the node's points to the sensor(s) that saw them (zero without
+  /// points): which side of a surface the sensor is on, even when the node has no normal yet.
+  Eigen::Vector3d view_direction = Eigen::Vector3d::Zero();
 };
 
 /// The point statistics of one occupied node: what a plane fit over several nodes needs (a

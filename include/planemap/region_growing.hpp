@@ -21,6 +21,9 @@ struct SurfaceNode {
   std::uint32_t num_points = 0;
   double surface_variance = 1.0;  ///< lambda_min / trace of the covariance: 0 on a plane, 1/3 isotropic.
   bool has_normal = false;        ///< False when the node has too few points for a plane.
+  /// Unit direction from the node toward the sensor(s) that saw it (MapNode::view_direction); orients
+  /// the region normals. Zero when unknown: the node normals orient them then.
+  Eigen::Vector3d to_sensor = Eigen::Vector3d::Zero();
 };
 
 /// Parameters of Algorithm 1. Defaults follow the paper (2 cm nodes, 50-100 node minimum).
@@ -56,7 +59,7 @@ struct RegionGrowingConfig {
 /// One planar region: its plane from PCA of all its points, and the nodes it holds.
 struct GrownRegion {
   std::int32_t id = -1;
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< Oriented like its nodes' normals (toward the sensor).
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< Oriented toward the sensor (its nodes' to_sensor, else their normals).
   double offset = 0.0;                                ///< normal . x = offset.
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   Eigen::Vector3d std_devs = Eigen::Vector3d::Zero(); ///< Along the principal axes, largest first [m].

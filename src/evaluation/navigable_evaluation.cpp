@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -17,16 +18,17 @@ std::uint64_t key3(std::int64_t x, std::int64_t y, std::int64_t z) {
   return (static_cast<std::uint64_t>(x + (1LL << 20)) << 42) | (static_cast<std::uint64_t>(y + (1LL << 20)) << 21) | static_cast<std::uint64_t>(z + (1LL << 20));
 }
 
-// "box 0 side 2" -> "box 0", "car north 3" -> "car north 3", "wall side 1" -> "wall".
+// The object a face belongs to: its name up to the face's own words ("box 0 side 2" -> "box 0",
+// "wall side 1" -> "wall", "building north 0 facade 3" -> "building north 0").
 std::string object_name(const std::string& name) {
+  static const std::set<std::string> face_words{"top", "bottom", "side", "facade", "door", "window", "tread", "riser", "back"};
   std::istringstream words(name);
-  std::string word, out, first;
+  std::string word, out;
   while (words >> word) {
-    if (first.empty()) first = word;
+    if (!out.empty() && face_words.count(word) != 0) break;
     out += (out.empty() ? "" : " ") + word;
-    if (std::all_of(word.begin(), word.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; })) return out;
   }
-  return first;
+  return out;
 }
 
 // Closest distance from p to triangle abc (Ericson, Real-Time Collision Detection 5.1.5).

@@ -394,6 +394,7 @@ MapNode make_node(const MapStorage& s, const Block& block, int cell, const Eigen
   node.normal = map_internal::node_normal(*surface, s.config.normal_mode);
   node.surface_variance = map_internal::surface_variance(*surface);
   node.plane_inliers = surface->plane_inliers;
+  if (surface->view_sum.squaredNorm() > 0.0F) node.view_direction = surface->view_sum.cast<double>().normalized();
   return node;
 }
 

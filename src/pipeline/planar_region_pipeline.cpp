@@ -36,6 +36,7 @@ std::vector<SurfaceNode> surface_nodes(const OccupancyMap& map) {
     surface.has_normal = node.normal.has_value();
     if (surface.has_normal) surface.normal = *node.normal;
     surface.surface_variance = std::isfinite(node.surface_variance) ? node.surface_variance : 1.0;
+    surface.to_sensor = node.view_direction;
     nodes.push_back(surface);
   });
   return nodes;

@@ -297,6 +297,7 @@ struct PlaneSums {
   Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();       // of the node means
   Eigen::Matrix3d sum_covariance = Eigen::Matrix3d::Zero();  // of the points within each node
   Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d view_sum = Eigen::Vector3d::Zero();  // point-weighted directions toward the sensor
   double count = 0.0;
   int nodes = 0;
 
@@ -308,6 +309,7 @@ struct PlaneSums {
     sum_outer += n * m * m.transpose();
     sum_covariance += n * node.covariance;
     if (node.has_normal) normal_sum += node.normal;  // sensor-facing; a node without one has no say
+    view_sum += n * node.to_sensor;
     count += n;
     ++nodes;
   }
@@ -334,8 +336,10 @@ PlaneFit fit_plane(const PlaneSums& sums) {
   solver.computeDirect(mean_spread);
   const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);  // ascending
   fit.normal = solver.eigenvectors().col(0).normalized();
-  // Orient like the nodes' normals, which point toward the sensor.
-  if (fit.normal.dot(sums.normal_sum) < 0.0) fit.normal = -fit.normal;
+  // Orient toward the sensor: by the points' view directions; by the node normals (which face the
+  // sensor) where those are unknown. Most nodes of a sparse surface have no normal yet.
+  const Eigen::Vector3d& sensor_side = sums.view_sum.squaredNorm() > 0.0 ? sums.view_sum : sums.normal_sum;
+  if (fit.normal.dot(sensor_side) < 0.0) fit.normal = -fit.normal;
   fit.centroid = sums.reference + mean;
   fit.offset = fit.normal.dot(fit.centroid);
   const double thickness = fit.normal.dot((mean_spread + sums.sum_covariance / sums.count) * fit.normal);

@@ -8,6 +8,7 @@
 #include "planemap/error.hpp"
 #include "planemap/plane_frame.hpp"
 #include "planemap/polygon.hpp"
+#include "planemap/simulate.hpp"
 
 namespace planemap {
 namespace {
@@ -167,6 +168,29 @@ TEST(PlanarRegionPipeline, SequenceConcatenatesEveryScansLabelsAndChecksThePoses
   ASSERT_EQ(run.last.document.regions.size(), second.document.regions.size());
   PlanarRegionPipeline other;
   EXPECT_THROW((void)update_sequence(other, clouds, {Eigen::Isometry3d::Identity()}), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace planemap
+
+namespace planemap {
+namespace {
+
+// The contract: every region's normal points toward the sensor. On the default scene most 2 cm
+// nodes of the far treads and block tops hold too few points for a normal of their own, so the
+// orientation must come from the points' view directions (it came out down for most of them before).
+TEST(PlanarRegionPipeline, EveryRegionNormalFacesTheSensor) {
+  SimulationConfig sim_config;  // the default scene, one sweep of the head LIDAR
+  const Simulation sim = simulate(sim_config);
+  const PointCloud& cloud = sim.scans[0].cloud;
+  PlanarRegionPipeline pipeline;
+  const PlanarRegionResult result = pipeline.update(cloud);
+  ASSERT_GE(result.document.regions.size(), 10U);
+  const Eigen::Vector3d sensor = cloud.origin + cloud.sensor_origin();
+  for (const PlanarRegion& region : result.document.regions) {
+    EXPECT_GT(region.normal.dot(sensor - region.centroid), 0.0) << "region " << region.id << " at " << region.centroid.transpose()
+                                                               << " has normal " << region.normal.transpose();
+  }
 }
 
 }  // namespace
