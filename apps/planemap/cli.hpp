@@ -62,6 +62,10 @@ class Progress {
 /// Milliseconds since @p start.
 [[nodiscard]] double elapsed_ms(std::chrono::steady_clock::time_point start);
 
+/// The --poses file of a command: one KITTI pose per input; empty when @p file is empty.
+/// @throws InputError naming the file when it is malformed or holds another number of poses.
+[[nodiscard]] std::vector<Eigen::Isometry3d> read_poses_for_inputs(const std::filesystem::path& file, std::size_t inputs);
+
 /// Creates @p directory (and parents). @throws OutputError naming it.
 void ensure_directory(const std::filesystem::path& directory);
 

@@ -68,15 +68,6 @@ void print_city_summary(const RegionsDocument& global, const CityScanResult& las
   std::cout << "\n";
 }
 
-std::vector<Eigen::Isometry3d> read_poses(const CityOptions& options) {
-  if (options.poses.empty()) return {};
-  std::vector<Eigen::Isometry3d> poses = read_kitti_poses(options.poses);
-  if (poses.size() != options.inputs.size()) {
-    throw InputError(options.poses, std::to_string(poses.size()) + " poses for " + std::to_string(options.inputs.size()) + " inputs");
-  }
-  return poses;
-}
-
 void write_scan_labels(const std::filesystem::path& directory, const CityMapper& mapper,
                        std::vector<std::vector<std::int32_t>>& labels) {
   ensure_directory(directory);
@@ -90,7 +81,7 @@ void write_scan_labels(const std::filesystem::path& directory, const CityMapper&
 
 void run_city(const CityOptions& options, const Context& context) {
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<Eigen::Isometry3d> poses = read_poses(options);
+  const std::vector<Eigen::Isometry3d> poses = read_poses_for_inputs(options.poses, options.inputs.size());
   CityMapper mapper(context.config.city);
   ensure_directory(options.output);
   Picture picture;

@@ -35,13 +35,7 @@ void print_navigable_summary(const NavigableSpaceResult& result, std::size_t sca
 }
 
 void run_navigable(const NavigableOptions& options, const Context& context) {
-  std::vector<Eigen::Isometry3d> poses;
-  if (!options.poses.empty()) {
-    poses = read_kitti_poses(options.poses);
-    if (poses.size() != options.inputs.size()) {
-      throw InputError(options.poses, std::to_string(poses.size()) + " poses for " + std::to_string(options.inputs.size()) + " inputs");
-    }
-  }
+  const std::vector<Eigen::Isometry3d> poses = read_poses_for_inputs(options.poses, options.inputs.size());
   ensure_directory(options.output);
   NavigableSpacePipeline pipeline(context.config.navigable);
   std::vector<PointCloud> clouds;

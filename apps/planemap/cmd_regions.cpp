@@ -72,13 +72,7 @@ void add_regions_command(CLI::App& app, Context& context) {
       }
       points += clouds.back().size();
     }
-    std::vector<Eigen::Isometry3d> poses;
-    if (!options.poses.empty()) {
-      poses = read_kitti_poses(options.poses);
-      if (poses.size() != clouds.size()) {
-        throw InputError(options.poses, std::to_string(poses.size()) + " poses for " + std::to_string(clouds.size()) + " inputs");
-      }
-    }
+    const std::vector<Eigen::Isometry3d> poses = read_poses_for_inputs(options.poses, clouds.size());
     PlanarRegionPipeline pipeline(context.config.regions);
     Progress progress("regions", clouds.size(), context.quiet);
     const PlanarRegionSequenceResult run = update_sequence(pipeline, clouds, poses, [&] { progress.advance(); });

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "planemap/poses.hpp"
 #include "planemap/error.hpp"
 
 namespace planemap::cli {
@@ -41,6 +42,15 @@ void ensure_directory(const std::filesystem::path& directory) {
   if (ec || !std::filesystem::is_directory(directory)) {
     throw OutputError(directory.string() + ": cannot create output directory: " + ec.message());
   }
+}
+
+std::vector<Eigen::Isometry3d> read_poses_for_inputs(const std::filesystem::path& file, std::size_t inputs) {
+  if (file.empty()) return {};
+  std::vector<Eigen::Isometry3d> poses = read_kitti_poses(file);
+  if (poses.size() != inputs) {
+    throw InputError(file, std::to_string(poses.size()) + " poses for " + std::to_string(inputs) + " inputs");
+  }
+  return poses;
 }
 
 }  // namespace planemap::cli

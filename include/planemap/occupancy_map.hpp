@@ -217,6 +217,18 @@ class OccupancyMap {
 /// @throws InvalidArgument, starting with @p context and naming @p what, when @p point_map is farther.
 void require_near_map_origin(const Eigen::Vector3d& point_map, double resolution, const std::string& context, const std::string& what);
 
+/// A scan's points and sensor origin in the map frame, as the map takes them.
+struct MapFrameScan {
+  std::vector<Eigen::Vector3f> points;               ///< cloud.points[indices[k]] through T_map_cloud (and the cloud's origin).
+  Eigen::Vector3d sensor = Eigen::Vector3d::Zero();  ///< T_map_cloud * (origin + sensor_pose.translation()).
+};
+
+/// The points @p indices of @p cloud and its sensor in the map frame, each checked with
+/// require_near_map_origin() (messages start with @p context).
+/// @throws InvalidArgument for a point or a sensor too far from the map origin.
+[[nodiscard]] MapFrameScan to_map_frame(const PointCloud& cloud, const std::vector<std::size_t>& indices, const Eigen::Isometry3d& T_map_cloud,
+                                        double resolution, const std::string& context);
+
 /// Log-odds of a probability, log(p / (1 - p)), in float as OctoMap stores it.
 [[nodiscard]] float probability_to_log_odds(double probability) noexcept;
 /// Probability of a log-odds value, 1 - 1 / (1 + exp(l)).

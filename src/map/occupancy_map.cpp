@@ -458,6 +458,21 @@ void require_near_map_origin(const Eigen::Vector3d& point_map, double resolution
                         "give a T_map_cloud that brings the scan near the map origin (e.g. minus its UTM origin)");
 }
 
+MapFrameScan to_map_frame(const PointCloud& cloud, const std::vector<std::size_t>& indices, const Eigen::Isometry3d& T_map_cloud,
+                          double resolution, const std::string& context) {
+  MapFrameScan scan;
+  const Eigen::Isometry3d T_map_points = T_map_cloud * Eigen::Translation3d(cloud.origin);
+  scan.points.reserve(indices.size());
+  for (const std::size_t i : indices) {
+    const Eigen::Vector3d p = T_map_points * cloud.points[i].cast<double>();
+    require_near_map_origin(p, resolution, context, "a point");
+    scan.points.push_back(p.cast<float>());
+  }
+  scan.sensor = T_map_points * cloud.sensor_origin();  // like the points, relative to origin
+  require_near_map_origin(scan.sensor, resolution, context, "the sensor");
+  return scan;
+}
+
 std::vector<Eigen::Vector3i> OccupancyMap::occupied_cells() const {
   std::vector<Eigen::Vector3i> keys;
   keys.reserve(storage_->num_occupied);

@@ -57,14 +57,17 @@ struct DisjointSets {
   }
 };
 
-// Every touching pair once per side: each pair is found from its smaller leaf (or both, if equal).
-std::vector<std::vector<std::int32_t>> adjacency(const Leaves& leaves) {
+// The touching pairs among the leaves in @p wanted, once per side: each pair is found from its
+// smaller leaf (or both, if equal).
+std::vector<std::vector<std::int32_t>> adjacency(const Leaves& leaves, const std::vector<char>& wanted) {
   const LeafIndex index(leaves);
   std::vector<std::vector<std::int32_t>> adjacent(leaves.leaves.size());
   std::vector<std::int32_t> touching;
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
+    if (!wanted[i]) continue;
     index.touching(leaves, static_cast<std::int32_t>(i), touching);
     for (const std::int32_t j : touching) {
+      if (!wanted[static_cast<std::size_t>(j)]) continue;
       const bool same_level = leaves.leaves[static_cast<std::size_t>(j)].level == leaves.leaves[i].level;
       if (same_level && j < static_cast<std::int32_t>(i)) continue;  // found from j's side already
       adjacent[i].push_back(j);
@@ -184,10 +187,14 @@ Polygon3d leaf_patch(const Leaves& leaves, std::int32_t index, const ObstacleCol
 std::vector<NavigableSpace> merge_leaves(Leaves& leaves, const NavigableSpaceConfig& config) {
   auto& all = leaves.leaves;
   const std::size_t n = all.size();
-  const std::vector<std::vector<std::int32_t>> adjacent = adjacency(leaves);
   DisjointSets sets(n);
-  std::vector<char> navigable(n, 0);
-  for (std::size_t i = 0; i < n; ++i) navigable[i] = static_cast<char>(all[i].planar && all[i].cls != LeafClass::kObstacle);
+  std::vector<char> navigable(n, 0), candidate(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    navigable[i] = static_cast<char>(all[i].planar && all[i].cls != LeafClass::kObstacle);
+    candidate[i] = static_cast<char>(navigable[i] || all[i].sparse);
+  }
+  // Only navigable and sparse leaves merge or adopt: obstacles need no neighbours.
+  const std::vector<std::vector<std::int32_t>> adjacent = adjacency(leaves, candidate);
   // 1. Algorithm 1: merge touching planar leaves whose cut polygons meet.
   for (std::size_t i = 0; i < n; ++i) {
     if (!navigable[i]) continue;

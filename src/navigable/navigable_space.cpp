@@ -299,18 +299,8 @@ NavigableSpaceUpdate NavigableSpacePipeline::update(const PointCloud& cloud, con
   cloud.check_consistent();
   const auto start = Clock::now();
   // The scan into the map: hits, misses and near misses along each ray.
-  const Eigen::Isometry3d T_map_points = T_map_cloud * Eigen::Translation3d(cloud.origin);
-  const std::vector<std::size_t> kept = finite_indices(cloud);
-  std::vector<Eigen::Vector3f> points_map;
-  points_map.reserve(kept.size());
-  for (const std::size_t i : kept) {
-    const Eigen::Vector3d p = T_map_points * cloud.points[i].cast<double>();
-    require_near_map_origin(p, config_.map.resolution, "navigable space", "a point");
-    points_map.push_back(p.cast<float>());
-  }
-  const Eigen::Vector3d sensor_map = T_map_points * cloud.sensor_origin();
-  require_near_map_origin(sensor_map, config_.map.resolution, "navigable space", "the sensor");
-  if (!points_map.empty()) (void)map_.insert(points_map, sensor_map.cast<float>());
+  const MapFrameScan scan = to_map_frame(cloud, finite_indices(cloud), T_map_cloud, config_.map.resolution, "navigable space");
+  if (!scan.points.empty()) (void)map_.insert(scan.points, scan.sensor.cast<float>());
   const double map_ms = ms_since(start);
 
   NavigableSpaceUpdate update;

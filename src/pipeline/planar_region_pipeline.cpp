@@ -114,17 +114,9 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
 
   // 2. Occupancy map: hits, misses and near misses along each ray from the sensor.
   stage = Clock::now();
-  const Eigen::Isometry3d T_map_points = T_map_cloud * Eigen::Translation3d(cloud.origin);
-  std::vector<Eigen::Vector3f> points_map;
-  points_map.reserve(kept.size());
-  for (const std::size_t i : kept) {
-    const Eigen::Vector3d p = T_map_points * cloud.points[i].cast<double>();
-    require_near_map_origin(p, config_.map.resolution, "planar regions", "a point");
-    points_map.push_back(p.cast<float>());
-  }
-  const Eigen::Vector3d sensor_map = T_map_points * cloud.sensor_origin();  // like the points, relative to origin
-  require_near_map_origin(sensor_map, config_.map.resolution, "planar regions", "the sensor");
-  if (!points_map.empty()) (void)map_.insert(points_map, sensor_map.cast<float>());
+  const MapFrameScan scan = to_map_frame(cloud, kept, T_map_cloud, config_.map.resolution, "planar regions");
+  const std::vector<Eigen::Vector3f>& points_map = scan.points;
+  if (!points_map.empty()) (void)map_.insert(points_map, scan.sensor.cast<float>());
   timings["map"] = ms_since(stage);
 
   // 3. Surface per node (the map keeps RANSAC / PCA normals up to date as it inserts).

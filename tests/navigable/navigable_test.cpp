@@ -312,5 +312,28 @@ void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_covera
 TEST(NavigableSpaceAccuracy, Mixed) { expect_scene_accuracy(SceneKind::kMixed, SensorKind::kSpinningLidar, 0.95); }
 TEST(NavigableSpaceAccuracy, Room) { expect_scene_accuracy(SceneKind::kRoom, SensorKind::kSpinningLidar, 0.95); }
 
+// Scans with poses accumulate in the one map: three poses along the mixed scene's path cover more of
+// the drivable area than the first alone, with the same accuracy.
+TEST(NavigableSpaceAccuracy, ScansAccumulate) {
+  SimulationConfig sim_config;
+  sim_config.scene = SceneKind::kMixed;
+  sim_config.trajectory = true;
+  sim_config.num_scans = 3;
+  sim_config.step_m = 1.0;
+  const Simulation sim = simulate(sim_config);
+  std::vector<PointCloud> clouds;
+  for (const SimulatedScan& scan : sim.scans) clouds.push_back(scan.cloud);
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceUpdate first = pipeline.update(clouds[0]);
+  const NavigableEvaluation after_one = evaluate_navigable(first.result, sim.truth, clouds);
+  NavigableSpaceUpdate last;
+  for (std::size_t k = 1; k < clouds.size(); ++k) last = pipeline.update(clouds[k]);
+  const NavigableEvaluation after_all = evaluate_navigable(last.result, sim.truth, clouds);
+  EXPECT_EQ(pipeline.map().num_scans(), 3U);
+  EXPECT_GT(after_all.coverage, after_one.coverage + 0.02);
+  EXPECT_GE(after_all.coverage, 0.95);
+  EXPECT_LE(after_all.on_obstacle + after_all.over_nothing, 0.01);
+}
+
 }  // namespace
 }  // namespace planemap
