@@ -12,6 +12,8 @@ RegionPipeline, RegionConfig
     Planar regions (concave boundaries + convex polygons) for legged locomotion, incremental.
 segment_ground, GroundSettings
     Ground points of a LIDAR scan.
+navigable, NavigableConfig
+    Navigable space, obstacle mesh and traversability grid of a scan.
 extract_planes, PlaneExtractionSettings
     City planes: random plane extraction from the non-ground points of a scan.
 from_open3d, to_open3d
@@ -27,6 +29,7 @@ from .city import ExtractedPlane, PlaneExtractionResult, PlaneExtractionSettings
 from .cloud import Cloud, read_cloud, write_cloud
 from .ground import GroundCell, GroundResult, GroundSettings, RingRecoverySettings, segment_ground
 from .interop import from_open3d, to_open3d
+from .navigable import NavigableConfig, NavigableResult, navigable
 from .regions import (
     BoxFilterConfig,
     ConcaveHullSettings,
@@ -50,7 +53,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BoxFilterConfig", "Cloud", "ConcaveHullSettings", "ConvexDecompositionSettings", "ExtractedPlane", "Face",
     "FlyingPointFilterConfig", "GroundCell", "GroundResult", "GroundSettings", "InputError",
-    "OccupancyMapConfig", "PlaneExtractionResult", "PlaneExtractionSettings", "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline",
+    "NavigableConfig", "NavigableResult", "OccupancyMapConfig", "PlaneExtractionResult", "PlaneExtractionSettings", "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline",
     "RegionResult", "RingRecoverySettings", "SCENES", "SENSORS", "Scan", "Simulation", "from_open3d",
-    "extract_planes", "read_cloud", "segment_ground", "simulate", "to_open3d", "write_cloud",
+    "extract_planes", "navigable", "read_cloud", "segment_ground", "simulate", "to_open3d", "write_cloud",
 ]

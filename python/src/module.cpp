@@ -15,6 +15,7 @@
 #include "planemap/error.hpp"
 #include "planemap/ground_segmentation.hpp"
 #include "planemap/io.hpp"
+#include "planemap/navigable_space.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 #include "planemap/plane_extraction.hpp"
 #include "planemap/simulate.hpp"
@@ -232,6 +233,55 @@ PYBIND11_MODULE(_planemap, m) {
       py::arg("trajectory"), py::arg("step_m"), py::arg("dropout"), py::arg("flying"), py::arg("sensor_frame"),
       py::arg("width"), py::arg("height"), py::arg("num_threads"));
 
+  m.def("default_navigable_config", [] { return navigable_config_to_dict(NavigableSpaceConfig{}); });
+  m.def(
+      "check_navigable_config", [](const py::dict& values) { return navigable_config_to_dict(navigable_config_from_dict(values)); },
+      py::arg("config"));
+  m.def(
+      "navigable",
+      [](const py::object& points, const py::dict& config, const py::object& sensor_pose) {
+        const NavigableSpaceConfig c = navigable_config_from_dict(config);
+        const PointCloud cloud = CloudArgument(points, sensor_pose, NanPolicy::kAllow).take();
+        NavigableSpaceUpdate update;
+        {
+          py::gil_scoped_release release;
+          NavigableSpacePipeline pipeline(c);
+          update = pipeline.update(cloud);
+        }
+        const NavigableSpaceResult& r = update.result;
+        py::dict out = document_to_dict(r.document);
+        out["labels"] = vector_to_numpy(std::move(update.labels));
+        const auto nv = static_cast<py::ssize_t>(r.obstacle_mesh.vertices.size());
+        const auto nt = static_cast<py::ssize_t>(r.obstacle_mesh.triangles.size());
+        py::array_t<double> vertices({nv, py::ssize_t{3}});
+        py::array_t<std::int32_t> triangles({nt, py::ssize_t{3}});
+        auto v = vertices.mutable_unchecked<2>();
+        auto t = triangles.mutable_unchecked<2>();
+        for (py::ssize_t i = 0; i < nv; ++i)
+          for (py::ssize_t k = 0; k < 3; ++k) v(i, k) = r.obstacle_mesh.vertices[static_cast<std::size_t>(i)][k];
+        for (py::ssize_t i = 0; i < nt; ++i)
+          for (py::ssize_t k = 0; k < 3; ++k) t(i, k) = r.obstacle_mesh.triangles[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+        out["mesh_vertices"] = vertices;
+        out["mesh_triangles"] = triangles;
+        std::vector<double> patches;
+        std::vector<std::int32_t> patch_space;
+        for (const NavigableSpace& space : r.spaces) {
+          for (const Polygon3d& patch : space.patches) {
+            if (patch.size() != 4) continue;
+            for (const Eigen::Vector3d& corner : patch) patches.insert(patches.end(), {corner.x(), corner.y(), corner.z()});
+            patch_space.push_back(space.id);
+          }
+        }
+        const auto np = static_cast<py::ssize_t>(patch_space.size());
+        out["patches"] = vector_to_numpy(std::move(patches)).reshape({np, py::ssize_t{4}, py::ssize_t{3}});
+        out["patch_space"] = vector_to_numpy(std::move(patch_space));
+        std::vector<std::uint8_t> cells = r.grid.cells;
+        out["grid"] = vector_to_numpy(std::move(cells)).reshape({static_cast<py::ssize_t>(r.grid.height), static_cast<py::ssize_t>(r.grid.width)});
+        out["grid_resolution"] = r.grid.resolution;
+        out["grid_origin"] = py::make_tuple(r.grid.origin.x(), r.grid.origin.y());
+        return out;
+      },
+      py::arg("points"), py::arg("config"), py::arg("sensor_pose") = py::none());
   m.def("default_region_config", [] { return region_config_to_dict(PlanarRegionConfig{}); });
   m.def("default_ground_settings", [] { return ground_settings_to_dict(GroundSegmentationSettings{}); });
   m.def(

@@ -127,6 +127,26 @@ class FromDict {
   std::set<std::string> known_;
 };
 
+// The occupancy map's members (a section of both pipelines' configs).
+template <typename V>
+void visit_map(V& s, OccupancyMapConfig& m) {
+  s.field("resolution", m.resolution);
+  s.field("max_range", m.max_range);
+  s.field("prob_hit", m.prob_hit);
+  s.field("prob_miss", m.prob_miss);
+  s.field("prob_near_miss", m.prob_near_miss);
+  s.field("near_miss_radius", m.near_miss_radius);
+  s.field("clamp_min", m.clamp_min);
+  s.field("clamp_max", m.clamp_max);
+  s.field("occupancy_threshold", m.occupancy_threshold);
+  s.field("cast_rays", m.cast_rays);
+  s.field("discretize", m.discretize);
+  s.field("normal_mode", m.normal_mode);
+  s.field("ransac_inlier_distance", m.ransac_inlier_distance);
+  s.field("reservoir_size", m.reservoir_size);
+  s.field("seed", m.seed);
+}
+
 // The members exposed to Python, in the C++ structs' order and names.
 template <typename V>
 void visit(V& v, PlanarRegionConfig& c) {
@@ -144,24 +164,7 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("max_neighbors", c.flying_points.max_neighbors);
     s.field("max_neighbor_angle_deg", c.flying_points.max_neighbor_angle_deg);
   });
-  v.section("map", [&](V& s) {
-    auto& m = c.map;
-    s.field("resolution", m.resolution);
-    s.field("max_range", m.max_range);
-    s.field("prob_hit", m.prob_hit);
-    s.field("prob_miss", m.prob_miss);
-    s.field("prob_near_miss", m.prob_near_miss);
-    s.field("near_miss_radius", m.near_miss_radius);
-    s.field("clamp_min", m.clamp_min);
-    s.field("clamp_max", m.clamp_max);
-    s.field("occupancy_threshold", m.occupancy_threshold);
-    s.field("cast_rays", m.cast_rays);
-    s.field("discretize", m.discretize);
-    s.field("normal_mode", m.normal_mode);
-    s.field("ransac_inlier_distance", m.ransac_inlier_distance);
-    s.field("reservoir_size", m.reservoir_size);
-    s.field("seed", m.seed);
-  });
+  v.section("map", [&](V& s) { visit_map(s, c.map); });
   v.section("growing", [&](V& s) {
     auto& g = c.growing;
     s.field("search_radius", g.search_radius);
@@ -189,6 +192,35 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("distance_weight", c.decomposition.distance_weight);
   });
   v.field("min_hull_points", c.min_hull_points);
+}
+
+template <typename V>
+void visit(V& v, NavigableSpaceConfig& c) {
+  v.section("map", [&](V& s) { visit_map(s, c.map); });
+  v.field("leaf_levels", c.leaf_levels);
+  v.field("max_plane_mse", c.max_plane_mse);
+  v.field("max_cell_distance", c.max_cell_distance);
+  v.field("min_leaf_points", c.min_leaf_points);
+  v.field("min_leaf_spread", c.min_leaf_spread);
+  v.field("max_slope_deg", c.max_slope_deg);
+  v.field("max_step_height", c.max_step_height);
+  v.field("face_tolerance", c.face_tolerance);
+  v.field("min_space_area", c.min_space_area);
+  v.field("sparse_obstacle_height", c.sparse_obstacle_height);
+  v.field("mesh_max_edge", c.mesh_max_edge);
+  v.field("mesh_min_angle_deg", c.mesh_min_angle_deg);
+  v.section("hull", [&](V& s) {
+    s.field("alpha_radius", c.hull.alpha_radius);
+    s.field("simplify_tolerance", c.hull.simplify_tolerance);
+    s.field("min_component_area", c.hull.min_component_area);
+  });
+  v.section("decomposition", [&](V& s) {
+    s.field("concavity_tolerance", c.decomposition.concavity_tolerance);
+    s.field("concavity_weight", c.decomposition.concavity_weight);
+    s.field("distance_weight", c.decomposition.distance_weight);
+  });
+  v.field("grid_resolution", c.grid_resolution);
+  v.field("robot_height", c.robot_height);
 }
 
 template <typename V>
@@ -285,6 +317,14 @@ py::dict ground_settings_to_dict(const GroundSegmentationSettings& settings) { r
 
 GroundSegmentationSettings ground_settings_from_dict(const py::dict& values) {
   return from_dict<GroundSegmentationSettings>(values);
+}
+
+py::dict navigable_config_to_dict(const NavigableSpaceConfig& config) { return to_dict(config); }
+
+NavigableSpaceConfig navigable_config_from_dict(const py::dict& values) {
+  NavigableSpaceConfig config = from_dict<NavigableSpaceConfig>(values);
+  config.validate();
+  return config;
 }
 
 py::dict plane_settings_to_dict(const PlaneExtractionSettings& settings) { return to_dict(settings); }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "planemap/ground_segmentation.hpp"
+#include "planemap/navigable_space.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 #include "planemap/plane_extraction.hpp"
 
@@ -28,6 +29,11 @@ namespace py = pybind11;
 [[nodiscard]] py::dict ground_settings_to_dict(const GroundSegmentationSettings& settings);
 /// @throws py::value_error for an unknown key or a wrong type.
 [[nodiscard]] GroundSegmentationSettings ground_settings_from_dict(const py::dict& values);
+
+[[nodiscard]] py::dict navigable_config_to_dict(const NavigableSpaceConfig& config);
+/// The defaults with the keys of @p values applied, then validated.
+/// @throws py::value_error for an unknown key or a wrong type; planemap::InvalidArgument when out of range.
+[[nodiscard]] NavigableSpaceConfig navigable_config_from_dict(const py::dict& values);
 
 [[nodiscard]] py::dict plane_settings_to_dict(const PlaneExtractionSettings& settings);
 /// @throws py::value_error for an unknown key or a wrong type.
