@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple, Union
 
@@ -10,7 +9,7 @@ import numpy as np
 
 from . import _planemap
 from .cloud import Cloud, native_or_array
-from .regions import ConcaveHullSettings, ConvexDecompositionSettings, OccupancyMapConfig, Region
+from .regions import CheckedConfig, ConcaveHullSettings, ConvexDecompositionSettings, OccupancyMapConfig, Region
 
 
 def _navigable_map() -> OccupancyMapConfig:
@@ -19,7 +18,7 @@ def _navigable_map() -> OccupancyMapConfig:
 
 
 @dataclass
-class NavigableConfig:
+class NavigableConfig(CheckedConfig):
     """Every parameter of navigable-space extraction (C++ ``NavigableSpaceConfig``).
 
     The defaults are the C++ defaults, for a small wheeled robot and LIDAR noise of about 1 cm; the
@@ -81,19 +80,7 @@ class NavigableConfig:
     grid_resolution: float = 0.05
     robot_height: float = 1.0
 
-    def to_dict(self) -> dict:
-        """The nested dict the C++ side reads."""
-        return dataclasses.asdict(self)
-
-    def validate(self) -> None:
-        """Checks every parameter as the C++ side does.
-
-        Raises
-        ------
-        ValueError
-            A wrong type, or the first out-of-range parameter (the C++ message).
-        """
-        _planemap.check_navigable_config(self.to_dict())
+    _check = staticmethod(_planemap.check_navigable_config)
 
 
 @dataclass

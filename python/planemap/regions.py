@@ -198,8 +198,29 @@ class ConvexDecompositionSettings:
     distance_weight: float = 1.0
 
 
+class CheckedConfig:
+    """What every config dataclass can do: its nested dict for the C++ side, and the C++ checks.
+    Subclasses set ``_check`` to the C++ function that validates that dict."""
+
+    _check = None
+
+    def to_dict(self) -> dict:
+        """The nested dict the C++ side reads (tuples for 3-vectors)."""
+        return dataclasses.asdict(self)
+
+    def validate(self) -> None:
+        """Checks every parameter as the C++ side does.
+
+        Raises
+        ------
+        ValueError
+            A wrong type, or the first out-of-range parameter (the C++ message).
+        """
+        type(self)._check(self.to_dict())
+
+
 @dataclass
-class RegionConfig:
+class RegionConfig(CheckedConfig):
     """Every user-facing parameter of the planar-region pipeline (C++ ``PlanarRegionConfig``).
 
     The defaults are the C++ defaults (the paper's: 2 cm cells, alpha 2.5 cells, tau 1 cm); the
@@ -239,19 +260,7 @@ class RegionConfig:
     decomposition: ConvexDecompositionSettings = field(default_factory=ConvexDecompositionSettings)
     min_hull_points: int = 8
 
-    def to_dict(self) -> dict:
-        """The nested dict the C++ side reads (tuples for 3-vectors)."""
-        return dataclasses.asdict(self)
-
-    def validate(self) -> None:
-        """Checks every parameter as the C++ pipeline does.
-
-        Raises
-        ------
-        ValueError
-            A wrong type, or the first out-of-range parameter (the C++ message).
-        """
-        _planemap.check_region_config(self.to_dict())
+    _check = staticmethod(_planemap.check_region_config)
 
 
 @dataclass

@@ -147,6 +147,21 @@ void visit_map(V& s, OccupancyMapConfig& m) {
   s.field("seed", m.seed);
 }
 
+// The polygon settings (sections of both pipelines' configs).
+template <typename V>
+void visit_hull(V& s, geometry::ConcaveHullSettings& h) {
+  s.field("alpha_radius", h.alpha_radius);
+  s.field("simplify_tolerance", h.simplify_tolerance);
+  s.field("min_component_area", h.min_component_area);
+}
+
+template <typename V>
+void visit_decomposition(V& s, geometry::ConvexDecompositionSettings& d) {
+  s.field("concavity_tolerance", d.concavity_tolerance);
+  s.field("concavity_weight", d.concavity_weight);
+  s.field("distance_weight", d.distance_weight);
+}
+
 // The members exposed to Python, in the C++ structs' order and names.
 template <typename V>
 void visit(V& v, PlanarRegionConfig& c) {
@@ -181,16 +196,8 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("merge_max_distance", g.merge_max_distance);
     s.field("refit_interval", g.refit_interval);
   });
-  v.section("hull", [&](V& s) {
-    s.field("alpha_radius", c.hull.alpha_radius);
-    s.field("simplify_tolerance", c.hull.simplify_tolerance);
-    s.field("min_component_area", c.hull.min_component_area);
-  });
-  v.section("decomposition", [&](V& s) {
-    s.field("concavity_tolerance", c.decomposition.concavity_tolerance);
-    s.field("concavity_weight", c.decomposition.concavity_weight);
-    s.field("distance_weight", c.decomposition.distance_weight);
-  });
+  v.section("hull", [&](V& s) { visit_hull(s, c.hull); });
+  v.section("decomposition", [&](V& s) { visit_decomposition(s, c.decomposition); });
   v.field("min_hull_points", c.min_hull_points);
 }
 
@@ -209,16 +216,8 @@ void visit(V& v, NavigableSpaceConfig& c) {
   v.field("sparse_obstacle_height", c.sparse_obstacle_height);
   v.field("mesh_max_edge", c.mesh_max_edge);
   v.field("mesh_min_angle_deg", c.mesh_min_angle_deg);
-  v.section("hull", [&](V& s) {
-    s.field("alpha_radius", c.hull.alpha_radius);
-    s.field("simplify_tolerance", c.hull.simplify_tolerance);
-    s.field("min_component_area", c.hull.min_component_area);
-  });
-  v.section("decomposition", [&](V& s) {
-    s.field("concavity_tolerance", c.decomposition.concavity_tolerance);
-    s.field("concavity_weight", c.decomposition.concavity_weight);
-    s.field("distance_weight", c.decomposition.distance_weight);
-  });
+  v.section("hull", [&](V& s) { visit_hull(s, c.hull); });
+  v.section("decomposition", [&](V& s) { visit_decomposition(s, c.decomposition); });
   v.field("grid_resolution", c.grid_resolution);
   v.field("robot_height", c.robot_height);
 }
