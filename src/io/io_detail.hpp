@@ -228,6 +228,16 @@ class LineReader {
 [[nodiscard]] PointCloud read_xyz(const std::filesystem::path& file, const ReadOptions& options);
 [[nodiscard]] PointCloud read_las(const std::filesystem::path& file, const ReadOptions& options);
 
+/// The same readers on a file's contents already in memory (read_X(file) is
+/// read_X_bytes(file, read_file_bytes(file))); @p file only names the input in messages. The fuzz
+/// targets (fuzz/) feed these directly, without a file.
+[[nodiscard]] PointCloud read_pcd_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options);
+[[nodiscard]] PointCloud read_ply_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options);
+[[nodiscard]] PointCloud read_kitti_bytes(const std::filesystem::path& file, const Bytes& bytes,
+                                          const ReadOptions& options);
+[[nodiscard]] PointCloud read_xyz_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options);
+[[nodiscard]] PointCloud read_las_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options);
+
 void write_pcd(const std::filesystem::path& file, const PointCloud& cloud, PcdEncoding encoding);
 void write_ply(const std::filesystem::path& file, const PointCloud& cloud, PlyEncoding encoding);
 void write_kitti(const std::filesystem::path& file, const PointCloud& cloud);

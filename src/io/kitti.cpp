@@ -37,7 +37,10 @@ void check_float_world(const PointCloud& cloud) {
 }  // namespace
 
 PointCloud read_kitti(const std::filesystem::path& file, const ReadOptions& options) {
-  const Bytes bytes = read_file_bytes(file);
+  return read_kitti_bytes(file, read_file_bytes(file), options);
+}
+
+PointCloud read_kitti_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options) {
   DecodeInput input;
   input.points = point_count(file, bytes.size());
   const char* const names[4] = {"x", "y", "z", "intensity"};

@@ -226,7 +226,10 @@ std::string field_names(const PointFormat& f, std::string& types) {
 }  // namespace
 
 PointCloud read_las(const std::filesystem::path& file, const ReadOptions& options) {
-  const Bytes bytes = read_file_bytes(file);
+  return read_las_bytes(file, read_file_bytes(file), options);
+}
+
+PointCloud read_las_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options) {
   const LasHeader h = read_header(file, bytes);
   check_point_data(file, h, bytes.size());
   const std::uint8_t* data = bytes.data() + h.point_offset;

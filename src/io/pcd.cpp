@@ -488,7 +488,10 @@ std::string info_types(const PcdHeader& header) {
 }  // namespace
 
 PointCloud read_pcd(const std::filesystem::path& file, const ReadOptions& options) {
-  const Bytes bytes = read_file_bytes(file);
+  return read_pcd_bytes(file, read_file_bytes(file), options);
+}
+
+PointCloud read_pcd_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options) {
   const PcdHeader header = parse_header(file, bytes);
   DecodeInput input = decode_input(header, file);
   Bytes decoded;  // the points' values, where binary data cannot be used in place

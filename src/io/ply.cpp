@@ -549,7 +549,10 @@ std::string info_types(const PlyElement& vertex) {
 }  // namespace
 
 PointCloud read_ply(const std::filesystem::path& file, const ReadOptions& options) {
-  const Bytes bytes = read_file_bytes(file);
+  return read_ply_bytes(file, read_file_bytes(file), options);
+}
+
+PointCloud read_ply_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options) {
   const PlyHeader header = parse_header(file, bytes);
   const PlyElement& vertex = vertex_element(file, header);
   DecodeInput input = decode_input(file, header, vertex);

@@ -111,7 +111,11 @@ std::string header_line(const OutLayout& layout) {
 }  // namespace
 
 PointCloud read_xyz(const std::filesystem::path& file, const ReadOptions& options) {
-  const XyzTable table = parse_table(file, read_file_bytes(file), true);
+  return read_xyz_bytes(file, read_file_bytes(file), options);
+}
+
+PointCloud read_xyz_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options) {
+  const XyzTable table = parse_table(file, bytes, true);
   DecodeInput input;
   input.points = table.rows;
   input.recentre_double = false;  // text: re-centre only large coordinates
