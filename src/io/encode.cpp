@@ -157,6 +157,7 @@ OutLayout make_layout(const PointCloud& cloud, bool colour_channels) {
 
 Bytes encode_points(const PointCloud& cloud, const OutLayout& layout) {
   Bytes buffer(cloud.size() * layout.point_step);
+  if (cloud.empty()) return buffer;  // nothing to store (and the empty buffer's data() may be null)
   for (const auto& field : layout.fields) store_field(cloud, layout, field, buffer);
   return buffer;
 }
