@@ -108,6 +108,12 @@ struct FieldView {
   }
 };
 
+/// @p base + @p offset, for FieldView::base: @p base itself when it is null (the data() of an empty
+/// buffer, a cloud of no points, where nothing is read through it; null + offset is undefined).
+[[nodiscard]] inline const std::uint8_t* field_base(const std::uint8_t* base, std::size_t offset) noexcept {
+  return base == nullptr ? base : base + offset;
+}
+
 /// What a reader found, ready to become a PointCloud.
 struct DecodeInput {
   std::vector<FieldView> fields;

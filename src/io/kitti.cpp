@@ -45,7 +45,7 @@ PointCloud read_kitti_bytes(const std::filesystem::path& file, const Bytes& byte
   input.points = point_count(file, bytes.size());
   const char* const names[4] = {"x", "y", "z", "intensity"};
   for (std::size_t k = 0; k < 4; ++k) {
-    input.fields.push_back({names[k], ScalarType::kF32, 1, bytes.data() + 4 * k, kPointBytes});
+    input.fields.push_back({names[k], ScalarType::kF32, 1, field_base(bytes.data(), 4 * k), kPointBytes});
   }
   return decode_cloud(file, input, options);
 }

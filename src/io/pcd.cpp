@@ -324,7 +324,7 @@ void view_compressed(const PcdHeader& header, const Bytes& soa, DecodeInput& inp
   std::size_t start = 0;
   for (const auto& f : header.fields) {
     if (f.padding()) continue;
-    input.fields.push_back({f.name, f.type, f.count, soa.data() + start, f.bytes()});
+    input.fields.push_back({f.name, f.type, f.count, field_base(soa.data(), start), f.bytes()});
     start += f.bytes() * header.points;
   }
 }
@@ -403,7 +403,7 @@ Bytes parse_ascii(const std::filesystem::path& file, const Bytes& bytes, const P
 void view_aos(const PcdHeader& header, const Bytes& aos, DecodeInput& input) {
   for (const auto& f : header.fields) {
     if (f.padding()) continue;
-    input.fields.push_back({f.name, f.type, f.count, aos.data() + f.offset, header.point_step});
+    input.fields.push_back({f.name, f.type, f.count, field_base(aos.data(), f.offset), header.point_step});
   }
 }
 

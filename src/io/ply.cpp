@@ -287,7 +287,7 @@ void view_vertices(const PlyElement& vertex, const std::uint8_t* aos, DecodeInpu
   std::size_t offset = 0;
   for (const auto& p : vertex.properties) {
     if (p.is_list) continue;
-    input.fields.push_back({p.name, p.type, 1, aos + offset, step});
+    input.fields.push_back({p.name, p.type, 1, field_base(aos, offset), step});
     offset += static_cast<std::size_t>(scalar_size(p.type));
   }
 }

@@ -122,7 +122,7 @@ PointCloud read_xyz_bytes(const std::filesystem::path& file, const Bytes& bytes,
   const std::size_t stride = table.names.size() * sizeof(double);
   const auto* base = reinterpret_cast<const std::uint8_t*>(table.values.data());
   for (std::size_t c = 0; c < table.names.size(); ++c) {
-    input.fields.push_back({table.names[c], ScalarType::kF64, 1, base + c * sizeof(double), stride});
+    input.fields.push_back({table.names[c], ScalarType::kF64, 1, field_base(base, c * sizeof(double)), stride});
   }
   return decode_cloud(file, input, options);
 }
