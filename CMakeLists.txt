@@ -17,6 +17,7 @@ option(PLANEMAP_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(PLANEMAP_BUILD_BENCHMARKS "Build the Google Benchmark targets" OFF)
 option(PLANEMAP_BUILD_EXAMPLES "Build the examples" OFF)
 option(PLANEMAP_BUILD_PYTHON "Build the Python extension module" OFF)
+option(PLANEMAP_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; docs/HARDENING.md)" OFF)
 option(PLANEMAP_WARNINGS_AS_ERRORS "Treat warnings as errors on planemap's own targets" ON)
 
 include(GNUInstallDirs)
@@ -51,6 +52,10 @@ endif()
 
 if(PLANEMAP_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+
+if(PLANEMAP_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 if(PLANEMAP_BUILD_EXAMPLES AND TARGET planemap::sim AND TARGET planemap::io)

@@ -1,0 +1,1 @@
+simulation: [1, 2, {a: b}]
