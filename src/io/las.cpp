@@ -153,8 +153,12 @@ void check_point_data(const std::filesystem::path& file, const LasHeader& h, std
 }
 
 // x = X * scale + offset in double; the origin is the first point floored to whole metres, so
-// that UTM coordinates keep their millimetres as floats relative to it.
-void decode_points(const std::uint8_t* data, const LasHeader& h, PointCloud& cloud) {
+// that UTM coordinates keep their millimetres as floats relative to it. A scale and offset that are
+// each finite can still put a point out of double range, or out of float range from the origin:
+// such a point is refused (no reader returns Inf coordinates).
+void decode_points(const std::filesystem::path& file, const std::uint8_t* data, const LasHeader& h,
+                   PointCloud& cloud) {
+  static const char* const kAxis[3] = {"x", "y", "z"};
   const auto world = [&](std::size_t i, std::size_t k) {
     const auto raw = load_le<std::int32_t>(data + i * h.record_length + 4 * k);
     return static_cast<double>(raw) * h.scale[k] + h.offset[k];
@@ -162,7 +166,18 @@ void decode_points(const std::uint8_t* data, const LasHeader& h, PointCloud& clo
   for (std::size_t k = 0; k < 3 && h.count > 0; ++k) cloud.origin[static_cast<int>(k)] = std::floor(world(0, k));
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     for (std::size_t k = 0; k < 3; ++k) {
-      cloud.points[i][static_cast<int>(k)] = static_cast<float>(world(i, k) - cloud.origin[static_cast<int>(k)]);
+      const double w = world(i, k);
+      const auto relative = static_cast<float>(w - cloud.origin[static_cast<int>(k)]);
+      if (!std::isfinite(relative)) {
+        std::string value;
+        append_double(value, w);
+        throw InputError(file, "point " + std::to_string(i) + ": " + kAxis[k] + " = " + kAxis[k] +
+                                   " * scale + offset is " + value + ", " +
+                                   (std::isfinite(w) ? "too far from the first point for float coordinates"
+                                                     : "not a finite coordinate") +
+                                   " (check the scale factors and offsets)");
+      }
+      cloud.points[i][static_cast<int>(k)] = relative;
     }
   }
 }
@@ -235,7 +250,7 @@ PointCloud read_las_bytes(const std::filesystem::path& file, const Bytes& bytes,
   const std::uint8_t* data = bytes.data() + h.point_offset;
   PointCloud cloud;
   cloud.points.resize(static_cast<std::size_t>(h.count));
-  decode_points(data, h, cloud);
+  decode_points(file, data, h, cloud);
   decode_attributes(data, h, options, cloud);
   cloud.set_unorganized();
   cloud.sensor_pose.translation() = -cloud.origin;  // LAS has no viewpoint: the world origin, as PCD's default

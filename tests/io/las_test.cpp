@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "io_test_util.hpp"
 #include "planemap/error.hpp"
@@ -225,6 +226,21 @@ TEST_F(Las, BadHeaders) {
   bytes = make_las(s);
   put(bytes, 131, 0.0);
   EXPECT_TRUE(fails_with(write("scale.las", bytes), "x scale factor"));
+}
+
+// Found by fuzz/fuzz_las: a finite scale and offset whose product with the stored integer leaves
+// double range (or float range around the first point) gave Inf coordinates.
+TEST_F(Las, CoordinatesOutOfRangeAreRefused) {
+  LasSpec s;
+  s.scale = {1e300, 0.001, 0.001};
+  s.offset = {0.0, 4100000.0, 0.0};
+  s.world = {{0.0, 4100234.567, 123.456}, {0.0, 4100299.999, 101.010}};  // X stored as 0 for both
+  std::string bytes = make_las(s);
+  const std::size_t second_x = header_size(s.minor) + kLength[0];
+  put(bytes, second_x, std::int32_t{1000});  // 1e303: finite, but 1e303 m from the first point
+  EXPECT_TRUE(fails_with(write("far.las", bytes), "too far from the first point for float coordinates"));
+  put(bytes, second_x, std::numeric_limits<std::int32_t>::max());  // 2.1e309: beyond double
+  EXPECT_TRUE(fails_with(write("inf.las", bytes), "point 1: x = x * scale + offset is inf, not a finite coordinate"));
 }
 
 TEST_F(Las, CountMismatchIn14) {
