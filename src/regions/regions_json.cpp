@@ -1,6 +1,7 @@
 #include <bit>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -13,8 +14,12 @@ namespace {
 
 using nlohmann::ordered_json;
 
-// Metres to the micrometre: enough for any sensor, and keeps files compact and diffable.
-double rounded(double value) { return std::round(value * 1e6) / 1e6; }
+// Metres to the micrometre: enough for any sensor, and keeps files compact and diffable. Beyond
+// 1e15 a double has no micrometres left to round (and value * 1e6 could overflow to infinity, which
+// JSON cannot hold): such a value is written as it is.
+double rounded(double value, double per_unit = 1e6) {
+  return std::abs(value) < 1e15 ? std::round(value * per_unit) / per_unit : value;
+}
 
 ordered_json vector_json(const Eigen::Vector3d& v) { return {rounded(v.x()), rounded(v.y()), rounded(v.z())}; }
 
@@ -77,16 +82,42 @@ const ordered_json& member(const ordered_json& object, const char* key, const st
   return *it;
 }
 
+// A finite number (nlohmann reads 1e400 as infinity; the contract has no infinite values).
+double finite_number(const ordered_json& value, const std::string& what) {
+  if (!value.is_number()) throw std::invalid_argument(what + " is not a number");
+  const double v = value.get<double>();
+  if (!std::isfinite(v)) throw std::invalid_argument(what + " is not finite");
+  return v;
+}
+
+// A whole number in [lo, hi]. nlohmann's get<int>() would convert 1e10 or 3000000000 with a cast
+// (undefined behaviour for a double out of range, a silent wrap for an integer): check first.
+std::int64_t integer_in(const ordered_json& value, const std::string& what, std::int64_t lo, std::int64_t hi) {
+  const std::string range = " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (value.is_number_unsigned()) {
+    const auto v = value.get<std::uint64_t>();
+    if (v > static_cast<std::uint64_t>(hi)) throw std::invalid_argument(what + range + ", got " + value.dump());
+    return static_cast<std::int64_t>(v);
+  }
+  if (!value.is_number_integer()) throw std::invalid_argument(what + range + ", got " + value.dump());
+  const auto v = value.get<std::int64_t>();
+  if (v < lo || v > hi) throw std::invalid_argument(what + range + ", got " + value.dump());
+  return v;
+}
+
 PlanarRegion parse_region(const ordered_json& value, const std::string& where) {
   if (!value.is_object()) throw std::invalid_argument(where + " is not an object");
   PlanarRegion region;
-  region.id = member(value, "id", where).get<std::int32_t>();
+  region.id = static_cast<std::int32_t>(integer_in(member(value, "id", where), where + ".id",
+                                                   std::numeric_limits<std::int32_t>::min(),
+                                                   std::numeric_limits<std::int32_t>::max()));
   if (value.contains("kind")) region.kind = value["kind"].get<std::string>();
   region.normal = parse_vector(member(value, "normal", where), where + ".normal");
-  region.offset = member(value, "offset", where).get<double>();
+  region.offset = finite_number(member(value, "offset", where), where + ".offset");
   region.centroid = parse_vector(member(value, "centroid", where), where + ".centroid");
-  region.num_points = member(value, "num_points", where).get<std::int64_t>();
-  region.area = member(value, "area", where).get<double>();
+  region.num_points = integer_in(member(value, "num_points", where), where + ".num_points", 0,
+                                 std::numeric_limits<std::int64_t>::max());
+  region.area = finite_number(member(value, "area", where), where + ".area");
   region.boundary = parse_polygon(member(value, "boundary", where), where + ".boundary");
   region.holes = parse_polygons(member(value, "holes", where), where + ".holes");
   region.convex_polygons = parse_polygons(member(value, "convex_polygons", where), where + ".convex_polygons");
@@ -102,7 +133,7 @@ std::string to_json(const RegionsDocument& document) {
   out["regions"] = ordered_json::array();
   for (const auto& region : document.regions) out["regions"].push_back(region_json(region));
   out["timings_ms"] = ordered_json::object();
-  for (const auto& [stage, ms] : document.timings_ms) out["timings_ms"][stage] = std::round(ms * 1000.0) / 1000.0;
+  for (const auto& [stage, ms] : document.timings_ms) out["timings_ms"][stage] = rounded(ms, 1e3);
   return out.dump(1) + "\n";
 }
 
@@ -122,7 +153,9 @@ RegionsDocument regions_from_json(const std::string& text, const std::string& so
       document.regions.push_back(parse_region(regions[i], "regions[" + std::to_string(i) + "]"));
     }
     if (root.contains("timings_ms")) {
-      for (const auto& [stage, ms] : root["timings_ms"].items()) document.timings_ms[stage] = ms.get<double>();
+      for (const auto& [stage, ms] : root["timings_ms"].items()) {
+        document.timings_ms[stage] = finite_number(ms, "timings_ms." + stage);
+      }
     }
     return document;
   } catch (const ordered_json::exception& e) {

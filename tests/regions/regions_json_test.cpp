@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "planemap/error.hpp"
 #include "planemap/regions.hpp"
@@ -77,6 +80,50 @@ TEST(RegionsJson, MalformedInputNamesTheSourceAndProblem) {
   expect_error(R"({"format": "planemap.regions/1", "frame": "map", "regions": [{"id": 1}]})", "normal");
   expect_error(R"({"format": "planemap.regions/1", "frame": "map", "regions": [{"id": 1, "normal": [0, 1]}]})",
                "regions[0].normal");
+}
+
+// Numbers the contract cannot hold were converted with a cast: a double id out of int32 range is
+// undefined behaviour (UBSan in fuzz/fuzz_regions_json), 3000000000 wrapped to a negative id, 2.5
+// points were truncated to 2.
+TEST(RegionsJson, NumbersOutOfRangeOrNotFiniteAreRefused) {
+  const auto region_with = [](const std::string& key, const std::string& value) {
+    std::string region = R"({"id": 1, "normal": [0, 0, 1], "offset": 0, "centroid": [0, 0, 0], "num_points": 3,
+                            "area": 1, "boundary": [], "holes": [], "convex_polygons": []})";
+    const std::size_t at = region.find("\"" + key + "\": ") + key.size() + 4;
+    region.replace(at, region.find_first_of(",}", at) - at, value);
+    return R"({"format": "planemap.regions/1", "frame": "map", "regions": [)" + region + "]}";
+  };
+  EXPECT_EQ(regions_from_json(region_with("id", "2147483647")).regions.at(0).id, 2147483647);
+  EXPECT_EQ(regions_from_json(region_with("id", "-1")).regions.at(0).id, -1);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"id", "1e10"}, {"id", "3000000000"}, {"id", "-2147483649"}, {"id", "1.5"}, {"id", "\"7\""},
+      {"num_points", "-1"}, {"num_points", "2.5"}, {"num_points", "18446744073709551615"},
+      {"offset", "null"}, {"area", "\"1\""}};
+  for (const auto& [key, value] : bad) {
+    try {
+      (void)regions_from_json(region_with(key, value), "bad.json");
+      ADD_FAILURE() << key << ": " << value << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("regions[0]." + key), std::string::npos) << e.what();
+    }
+  }
+  // nlohmann refuses 1e400 itself (number overflow): still an InputError naming the source.
+  EXPECT_THROW((void)regions_from_json(region_with("offset", "1e400")), InputError);
+  EXPECT_THROW((void)regions_from_json(
+                   R"({"format": "planemap.regions/1", "frame": "map", "regions": [], "timings_ms": {"map": "x"}})"),
+               InputError);
+}
+
+// A coordinate beyond 1.8e302 became infinity when rounded to the micrometre and was written as
+// null, so the file could not be read back (fuzz/fuzz_regions_json's round-trip property).
+TEST(RegionsJson, HugeFiniteValuesRoundTrip) {
+  RegionsDocument document = example_document();
+  document.regions[0].offset = 1e303;
+  document.regions[0].centroid = {-1.5e305, 2e20, 0.5};
+  const RegionsDocument back = regions_from_json(to_json(document));
+  EXPECT_EQ(back.regions.at(0).offset, 1e303);
+  EXPECT_EQ(back.regions.at(0).centroid, Eigen::Vector3d(-1.5e305, 2e20, 0.5));
+  EXPECT_EQ(to_json(back), to_json(document));
 }
 
 TEST(Labels, RoundTripAndBadSize) {
