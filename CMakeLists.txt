@@ -55,6 +55,7 @@ if(PLANEMAP_BUILD_PYTHON)
 endif()
 
 if(PLANEMAP_BUILD_FUZZERS)
+  enable_testing()  # fuzz/regressions: every input that once crashed a target, run once
   add_subdirectory(fuzz)
 endif()
 

@@ -20,6 +20,14 @@ function(planemap_add_fuzzer name layer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   planemap_set_warnings(${name})
   set_property(GLOBAL APPEND PROPERTY PLANEMAP_FUZZERS ${name})
+  # The inputs that once crashed this target (fuzz/regressions/TARGET/), each run once.
+  string(REGEX REPLACE "^fuzz_" "" short ${name})
+  file(GLOB regressions CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${short}/*)
+  if(regressions)
+    add_test(NAME ${name}_regressions COMMAND ${name} ${regressions})
+    set_tests_properties(${name}_regressions PROPERTIES LABELS fuzz TIMEOUT 120
+                         ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
+  endif()
 endfunction()
 
 planemap_add_fuzzer(fuzz_pcd_ascii planemap::io)

@@ -7,7 +7,7 @@
 # format and encoding by fuzz_make_seeds (also LAS files, KITTI poses of a simulated trajectory, a
 # regions document of ground-truth faces); the default YAML config (`planemap config`, when a
 # planemap binary is found: $PLANEMAP, else build/*/apps/planemap); the hand-written seeds in
-# fuzz/seeds/; and,
+# fuzz/seeds/ and the presets in config/; and,
 # when ../shared/data exists, every real cloud there: a subsample rewritten in every format, plus the
 # first bytes of the file as it is (its own header layout: PCL's padding fields, old versions...).
 set -euo pipefail
@@ -40,6 +40,7 @@ fi
 for dir in "$repo"/fuzz/seeds/*/; do
   cp "$dir"* "$corpus/$(basename "$dir")/"
 done
+cp "$repo"/config/*.yaml "$corpus/config/"   # the shipped presets
 
 # Real files as they are, cut to a prefix (the targets run with -max_len 65536 at most).
 for f in "${real[@]}"; do

@@ -16,6 +16,7 @@ test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-dev pybind11-dev python3-pytest python3-matplotlib
   python3-pip python3-setuptools python3-wheel python3-venv  # pip install --no-build-isolation . (README)
+  clang-14 libclang-rt-14-dev  # the fuzz preset: libFuzzer + sanitizer runtimes (docs/HARDENING.md)
   # Peers: reference files and comparisons in tests and benchmarks only, never in the core library.
   # libpcl-dev: the PCL planar-regions peer in bench/ (normals + RegionGrowing + ConvexHull).
   pcl-tools libpcl-dev python3-open3d
