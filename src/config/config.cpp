@@ -213,9 +213,11 @@ std::string body_to_yaml(const ConvexBody& body) {
          ", radius: " + number(body.radius) + ", half_length: " + number(body.half_length) + "}";
 }
 
-// YAML spells infinity .inf; a double prints with enough digits to read back the same value.
+// YAML spells infinity .inf and NaN .nan (yaml-cpp reads neither "inf" nor "nan" as a number); a
+// double prints with 10 significant digits.
 std::string number(double value) {
   if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
+  if (std::isnan(value)) return ".nan";
   std::ostringstream out;
   out.precision(10);
   out << value;
@@ -263,7 +265,7 @@ class YamlReader {
     known_keys_.clear();
     visit(*this, s);
     for (const auto& entry : node) {
-      const auto key = entry.first.as<std::string>();
+      const auto key = key_text(entry.first, section_ + ".");
       if (!known_keys_.count(key)) fail(section_ + "." + key + ": unknown parameter (see `planemap config`)");
     }
   }
@@ -299,7 +301,7 @@ class YamlReader {
 
   void check_sections() const {
     for (const auto& entry : root_) {
-      const auto key = entry.first.as<std::string>();
+      const auto key = key_text(entry.first, "");
       if (!known_sections_.count(key)) fail(key + ": unknown section (see `planemap config`)");
     }
   }
@@ -317,6 +319,16 @@ class YamlReader {
     else return "a string";
   }
   [[noreturn]] void fail(const std::string& what) const { throw InputError(source_, what); }
+
+  // A mapping key as text. YAML allows any node as a key (`? [a, b]`, `~`); yaml-cpp's as<string>()
+  // then throws its own BadConversion, which is not a planemap error: say what is wrong instead.
+  std::string key_text(const YAML::Node& key, const std::string& where) const {
+    if (!key.IsScalar()) {
+      fail(where + "the key at line " + std::to_string(key.Mark().line + 1) +
+           " is not a name (a list, a mapping or null; see `planemap config`)");
+    }
+    return key.Scalar();
+  }
 
   YAML::Node root_;
   std::string source_;

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <string>
 
 #include "planemap/config.hpp"
 #include "planemap/error.hpp"
@@ -57,6 +59,29 @@ TEST(Config, ErrorsNameTheFileAndTheKey) {
   EXPECT_NE(error_of("simulation:\n  scene: moon\n").find("simulation.scene"), std::string::npos);
   EXPECT_NE(error_of("simulation: [1, 2\n").find("not valid YAML"), std::string::npos);
   EXPECT_NE(error_of("- 1\n- 2\n").find("expected a mapping"), std::string::npos);
+}
+
+// Found by fuzz/fuzz_config: a key that is not a plain name (YAML allows lists, mappings and null
+// as keys) escaped as yaml-cpp's own BadConversion instead of an InputError.
+TEST(Config, KeysThatAreNotNamesAreInputErrors) {
+  EXPECT_NE(error_of("? [a, b]\n: 1\n").find("my.yaml: the key at line 1 is not a name"), std::string::npos);
+  EXPECT_NE(error_of("growing:\n  ? [a]\n  : 1\n").find("my.yaml: growing.the key at line 2 is not a name"),
+            std::string::npos);
+  EXPECT_NE(error_of("~: 1\n").find("is not a name"), std::string::npos);
+  EXPECT_NE(error_of("growing:\n  {a: 1}: 2\n").find("is not a name"), std::string::npos);
+}
+
+// Found by fuzz/fuzz_config's round-trip property: .nan was accepted but written back as "nan",
+// which yaml-cpp does not read as a number.
+TEST(Config, NotANumberAndInfinityReadBack) {
+  const PlanemapConfig config =
+      config_from_yaml("growing:\n  max_plane_distance: .nan\nmap:\n  resolution: .inf\n", "my.yaml");
+  EXPECT_TRUE(std::isnan(config.regions.growing.max_plane_distance));
+  const std::string yaml = to_yaml(config);
+  EXPECT_NE(yaml.find("max_plane_distance: .nan"), std::string::npos);
+  const PlanemapConfig back = config_from_yaml(yaml, "printed");
+  EXPECT_TRUE(std::isnan(back.regions.growing.max_plane_distance));
+  EXPECT_EQ(to_yaml(back), yaml);
 }
 
 TEST(Config, SelfFilterBodiesReadWriteAndRoundTrip) {

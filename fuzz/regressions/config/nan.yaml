@@ -1,0 +1,2 @@
+growing:
+  max_plane_distance: .nan
