@@ -61,8 +61,8 @@ TEST(Config, ErrorsNameTheFileAndTheKey) {
   EXPECT_NE(error_of("- 1\n- 2\n").find("expected a mapping"), std::string::npos);
 }
 
-// Found by fuzz/fuzz_config: a key that is not a plain name (YAML allows lists, mappings and null
-// as keys) escaped as yaml-cpp's own BadConversion instead of an InputError.
+// A key that is not a plain name (YAML allows lists, mappings and null as keys) escaped as
+// yaml-cpp's own BadConversion instead of an InputError (fuzz/regressions/config/*_key.yaml).
 TEST(Config, KeysThatAreNotNamesAreInputErrors) {
   EXPECT_NE(error_of("? [a, b]\n: 1\n").find("my.yaml: the key at line 1 is not a name"), std::string::npos);
   EXPECT_NE(error_of("growing:\n  ? [a]\n  : 1\n").find("my.yaml: growing.the key at line 2 is not a name"),
@@ -71,8 +71,8 @@ TEST(Config, KeysThatAreNotNamesAreInputErrors) {
   EXPECT_NE(error_of("growing:\n  {a: 1}: 2\n").find("is not a name"), std::string::npos);
 }
 
-// Found by fuzz/fuzz_config's round-trip property: .nan was accepted but written back as "nan",
-// which yaml-cpp does not read as a number.
+// .nan was accepted but written back as "nan", which yaml-cpp does not read as a number
+// (fuzz_config's round-trip property; fuzz/regressions/config/nan.yaml).
 TEST(Config, NotANumberAndInfinityReadBack) {
   const PlanemapConfig config =
       config_from_yaml("growing:\n  max_plane_distance: .nan\nmap:\n  resolution: .inf\n", "my.yaml");
