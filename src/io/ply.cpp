@@ -224,7 +224,13 @@ class BinaryWalker {
       : file_(file), end_(end), swap_(swap) {}
 
   const std::uint8_t* walk(const PlyElement& element, const std::uint8_t* pos, std::uint8_t* out) const {
-    if (!element.has_lists() && !swap_ && out == nullptr) return skip_fixed(element, pos);
+    // Without lists the element's size is count x its properties: checked (and skipped) at once. An
+    // element of no properties takes no bytes whatever its count, so visiting its instances one by
+    // one could take billions of iterations over nothing.
+    if (!element.has_lists()) {
+      const std::uint8_t* after = skip_fixed(element, pos);
+      if (out == nullptr) return after;
+    }
     for (std::uint64_t i = 0; i < element.count; ++i) {
       for (const auto& p : element.properties) {
         pos = p.is_list ? skip_list(element, p, i, pos) : copy(element, p, i, pos, out);

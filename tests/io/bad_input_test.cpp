@@ -2,6 +2,7 @@
 // the file and the problem.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -381,6 +382,22 @@ TEST_F(BadInput, PlyAbsurdVertexCount) {
   binary.replace(binary.find("ascii"), 5, "binary_little_endian");
   binary.replace(binary.find("1000000000000"), 13, "4000000000");
   EXPECT_TRUE(fails_with(write("d.ply", binary + float_bytes({1, 2, 3})), {"expected 48000000000 bytes"}));
+}
+
+// Found by fuzz_ply (a timeout): an element with no properties takes no bytes whatever its count,
+// but the big-endian reader visited each of its 4e9 instances (minutes); ascii refuses the count.
+TEST_F(BadInput, PlyElementOfNoPropertiesWithAHugeCountIsSkippedAtOnce) {
+  const std::string elements =
+      " 1.0\nelement marker 4000000000\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n";
+  for (const std::string format : {"binary_big_endian", "binary_little_endian"}) {
+    const auto start = std::chrono::steady_clock::now();
+    const PointCloud cloud = read_cloud(write(format + ".ply", "ply\nformat " + format + elements + float_bytes({1, 2, 3})));
+    EXPECT_EQ(cloud.size(), 1U) << format;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0) << format;
+  }
+  EXPECT_TRUE(fails_with(write("ascii.ply", "ply\nformat ascii" + elements + "1 2 3\n"),
+                         {"header declares 4000000000 marker elements"}));
 }
 
 TEST_F(BadInput, PlyInfiniteCoordinate) {
