@@ -34,8 +34,8 @@ Timing best_of_three(const SimulationConfig& c) {
 }
 
 void check_speed(SceneKind scene, SensorKind sensor, double target_ms) {
-#ifndef NDEBUG
-  GTEST_SKIP() << "timings are only meaningful in Release builds";
+#if defined(__SANITIZE_ADDRESS__) || !defined(NDEBUG)
+  GTEST_SKIP() << "timings are only meaningful in Release builds without sanitizers";
 #endif
   SimulationConfig c;
   c.scene = scene;
