@@ -141,7 +141,9 @@ TEST(MeanShift, TensOfThousandsOfPointsInMilliseconds) {
   std::cout << "[ measure  ] mean_shift of 60000 uniform points over 120 x 20 m, bandwidth 1 m: " << ms << " ms, "
             << result.modes.size() << " cluster(s)\n";
   EXPECT_EQ(result.modes.size(), 1U);  // one contiguous wall
+#if !defined(__SANITIZE_ADDRESS__)     // the asan preset takes ~750 ms: no time bound there
   EXPECT_LT(ms, 500.0);                // a loose guard for a loaded debug build; Release takes a few ms
+#endif
 }
 
 TEST(SegmentPlanes, SplitsAPlaneAtItsGapAndRefitsEachSegment) {
