@@ -324,7 +324,7 @@ void view_compressed(const PcdHeader& header, const Bytes& soa, DecodeInput& inp
   std::size_t start = 0;
   for (const auto& f : header.fields) {
     if (f.padding()) continue;
-    input.fields.push_back({f.name, f.type, f.count, soa.data() + start, f.bytes()});
+    input.fields.push_back({f.name, f.type, f.count, field_base(soa.data(), start), f.bytes()});
     start += f.bytes() * header.points;
   }
 }
@@ -403,7 +403,7 @@ Bytes parse_ascii(const std::filesystem::path& file, const Bytes& bytes, const P
 void view_aos(const PcdHeader& header, const Bytes& aos, DecodeInput& input) {
   for (const auto& f : header.fields) {
     if (f.padding()) continue;
-    input.fields.push_back({f.name, f.type, f.count, aos.data() + f.offset, header.point_step});
+    input.fields.push_back({f.name, f.type, f.count, field_base(aos.data(), f.offset), header.point_step});
   }
 }
 
@@ -488,7 +488,10 @@ std::string info_types(const PcdHeader& header) {
 }  // namespace
 
 PointCloud read_pcd(const std::filesystem::path& file, const ReadOptions& options) {
-  const Bytes bytes = read_file_bytes(file);
+  return read_pcd_bytes(file, read_file_bytes(file), options);
+}
+
+PointCloud read_pcd_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options) {
   const PcdHeader header = parse_header(file, bytes);
   DecodeInput input = decode_input(header, file);
   Bytes decoded;  // the points' values, where binary data cannot be used in place

@@ -224,7 +224,13 @@ class BinaryWalker {
       : file_(file), end_(end), swap_(swap) {}
 
   const std::uint8_t* walk(const PlyElement& element, const std::uint8_t* pos, std::uint8_t* out) const {
-    if (!element.has_lists() && !swap_ && out == nullptr) return skip_fixed(element, pos);
+    // Without lists the element's size is count x its properties: checked (and skipped) at once. An
+    // element of no properties takes no bytes whatever its count, so visiting its instances one by
+    // one could take billions of iterations over nothing.
+    if (!element.has_lists()) {
+      const std::uint8_t* after = skip_fixed(element, pos);
+      if (out == nullptr) return after;
+    }
     for (std::uint64_t i = 0; i < element.count; ++i) {
       for (const auto& p : element.properties) {
         pos = p.is_list ? skip_list(element, p, i, pos) : copy(element, p, i, pos, out);
@@ -287,7 +293,7 @@ void view_vertices(const PlyElement& vertex, const std::uint8_t* aos, DecodeInpu
   std::size_t offset = 0;
   for (const auto& p : vertex.properties) {
     if (p.is_list) continue;
-    input.fields.push_back({p.name, p.type, 1, aos + offset, step});
+    input.fields.push_back({p.name, p.type, 1, field_base(aos, offset), step});
     offset += static_cast<std::size_t>(scalar_size(p.type));
   }
 }
@@ -549,7 +555,10 @@ std::string info_types(const PlyElement& vertex) {
 }  // namespace
 
 PointCloud read_ply(const std::filesystem::path& file, const ReadOptions& options) {
-  const Bytes bytes = read_file_bytes(file);
+  return read_ply_bytes(file, read_file_bytes(file), options);
+}
+
+PointCloud read_ply_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options) {
   const PlyHeader header = parse_header(file, bytes);
   const PlyElement& vertex = vertex_element(file, header);
   DecodeInput input = decode_input(file, header, vertex);

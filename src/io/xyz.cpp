@@ -111,14 +111,18 @@ std::string header_line(const OutLayout& layout) {
 }  // namespace
 
 PointCloud read_xyz(const std::filesystem::path& file, const ReadOptions& options) {
-  const XyzTable table = parse_table(file, read_file_bytes(file), true);
+  return read_xyz_bytes(file, read_file_bytes(file), options);
+}
+
+PointCloud read_xyz_bytes(const std::filesystem::path& file, const Bytes& bytes, const ReadOptions& options) {
+  const XyzTable table = parse_table(file, bytes, true);
   DecodeInput input;
   input.points = table.rows;
   input.recentre_double = false;  // text: re-centre only large coordinates
   const std::size_t stride = table.names.size() * sizeof(double);
   const auto* base = reinterpret_cast<const std::uint8_t*>(table.values.data());
   for (std::size_t c = 0; c < table.names.size(); ++c) {
-    input.fields.push_back({table.names[c], ScalarType::kF64, 1, base + c * sizeof(double), stride});
+    input.fields.push_back({table.names[c], ScalarType::kF64, 1, field_base(base, c * sizeof(double)), stride});
   }
   return decode_cloud(file, input, options);
 }
