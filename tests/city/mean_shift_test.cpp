@@ -131,19 +131,16 @@ TEST(MeanShift, EmptyInputAndBadSettings) {
   }
 }
 
-TEST(MeanShift, TensOfThousandsOfPointsInMilliseconds) {
+// Its speed is measured in bench/city_planes_bench.cpp; here only the result.
+TEST(MeanShift, SixtyThousandPointsOfOneWallAreOneCluster) {
   std::mt19937_64 rng(11);
   std::vector<Eigen::Vector2d> points;
   for (int k = 0; k < 60000; ++k) points.emplace_back(uniform(rng, 0, 120), uniform(rng, 0, 20));
-  const auto start = std::chrono::steady_clock::now();
   const auto result = mean_shift(points);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "[ measure  ] mean_shift of 60000 uniform points over 120 x 20 m, bandwidth 1 m: " << ms << " ms, "
-            << result.modes.size() << " cluster(s)\n";
   EXPECT_EQ(result.modes.size(), 1U);  // one contiguous wall
-#if !defined(__SANITIZE_ADDRESS__)     // the asan preset takes ~750 ms: no time bound there
-  EXPECT_LT(ms, 500.0);                // a loose guard for a loaded debug build; Release takes a few ms
-#endif
+  std::size_t assigned = 0;
+  for (const auto label : result.labels) assigned += label >= 0 ? 1 : 0;
+  EXPECT_EQ(assigned, points.size());
 }
 
 TEST(SegmentPlanes, SplitsAPlaneAtItsGapAndRefitsEachSegment) {

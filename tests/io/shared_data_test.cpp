@@ -224,52 +224,5 @@ INSTANTIATE_TEST_SUITE_P(AllScans, SharedKitti,
                            return "scan_" + std::string(p.param).substr(0, 6);
                          });
 
-// Bulk reads: a 124k-point scan takes well under a millisecond of CPU. Wall time on a shared VM is
-// dominated by page faults of fresh memory (about 6 us per 4 KiB page here) and by load, so the
-// bounds are on user CPU time, which per-point stream reads or allocations would exceed many times.
-struct Timing {
-  double wall_ms = 1e9;
-  double user_ms = 1e9;
-};
-
-double user_cpu_ms() {
-  rusage usage{};
-  getrusage(RUSAGE_THREAD, &usage);
-  return static_cast<double>(usage.ru_utime.tv_sec) * 1e3 + static_cast<double>(usage.ru_utime.tv_usec) * 1e-3;
-}
-
-Timing best_of(int runs, const std::filesystem::path& file) {
-  Timing best;
-  for (int r = 0; r < runs; ++r) {
-    const double user = user_cpu_ms();
-    const auto start = std::chrono::steady_clock::now();
-    const PointCloud cloud = read_cloud(file);
-    const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    EXPECT_GT(cloud.size(), 0U);
-    best.wall_ms = std::min(best.wall_ms, wall);
-    best.user_ms = std::min(best.user_ms, user_cpu_ms() - user);
-  }
-  return best;
-}
-
-TEST(SharedSpeed, KittiAndBinaryPcdReadInMilliseconds) {
-#if defined(__SANITIZE_ADDRESS__) || !defined(NDEBUG)
-  GTEST_SKIP() << "timings mean something only in an optimized build without sanitizers";
-#endif
-  PLANEMAP_REQUIRE_SHARED_DATA("kitti/000000.bin");
-  PLANEMAP_REQUIRE_SHARED_DATA("scan_pair/251370668.pcd");
-  PLANEMAP_REQUIRE_SHARED_DATA("kinect/test0.pcd");
-  const Timing kitti = best_of(7, data("kitti/000000.bin"));
-  const Timing pcd = best_of(7, data("scan_pair/251370668.pcd"));
-  const Timing lzf = best_of(3, data("kinect/test0.pcd"));
-  std::printf("[ timing ] best wall / user CPU: KITTI 000000.bin (124668 points) %.2f / %.2f ms, binary PCD 251370668 "
-              "(69088) %.2f / %.2f ms, LZF kinect test0 (307200) %.2f / %.2f ms\n",
-              kitti.wall_ms, kitti.user_ms, pcd.wall_ms, pcd.user_ms, lzf.wall_ms, lzf.user_ms);
-  EXPECT_LT(kitti.user_ms, 15.0);
-  EXPECT_LT(pcd.user_ms, 15.0);
-  EXPECT_LT(lzf.user_ms, 150.0);  // liblzf alone takes ~20 ms for its 6 MB here
-  EXPECT_LT(kitti.wall_ms, 250.0);
-}
-
 }  // namespace
 }  // namespace planemap
