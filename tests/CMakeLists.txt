@@ -32,6 +32,7 @@ planemap_add_test_suite(pipeline planemap::sim)
 planemap_add_test_suite(evaluation planemap::pipeline)
 planemap_add_test_suite(city planemap::io planemap::sim)
 planemap_add_test_suite(navigable planemap::evaluation planemap::sim)
+planemap_add_test_suite(odometry planemap::io planemap::sim)
 planemap_add_test_suite(viewer)
 
 # find_package(planemap) + planemap::core from an installed tree.
