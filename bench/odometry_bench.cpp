@@ -69,6 +69,9 @@ int run_pair() {
   const OdometryStep step = align_scans(source, target, g_config);
   const Eigen::Isometry3d error = truth.inverse() * step.T_map_sensor;
   print_step("scan_pair", step);
+  const Eigen::Vector3d e = Eigen::AngleAxisd(error.linear()).axis() * angle_deg(error);
+  std::printf("scan_pair: error rotation vector [%.3f %.3f %.3f] deg, translation [%.3f %.3f %.3f] m\n", e.x(), e.y(), e.z(),
+              error.translation().x(), error.translation().y(), error.translation().z());
   std::printf("scan_pair: translation error %.2f cm, rotation error %.3f deg (truth: %.3f m, %.3f deg)\n", error.translation().norm() * 100.0,
               angle_deg(error), truth.translation().norm(), angle_deg(truth));
   return 0;

@@ -14,7 +14,7 @@
 namespace planemap {
 
 struct IcpSettings {
-  int max_iterations = 30;               ///< >= 1.
+  int max_iterations = 100;              ///< >= 1.
   double max_correspondence_m = 1.0;     ///< Farther pairs are ignored [m], > 0.
   double kernel_scale_m = 0.3;           ///< Geman-McClure scale [m], > 0.
   double convergence_step = 1e-4;        ///< Stop when the update's norm (rad, m) is below this, > 0.

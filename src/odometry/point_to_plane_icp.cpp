@@ -115,6 +115,7 @@ RegistrationResult align_to_voxel_map(std::span<const Eigen::Vector3d> source, c
   result.T_target_source = initial_T_target_source;
   if (source.empty() || target.empty()) return result;
   const double kernel2 = settings.kernel_scale_m * settings.kernel_scale_m;
+  double previous_rmse = std::numeric_limits<double>::infinity();
   for (int it = 0; it < settings.max_iterations; ++it) {
     // Correspondences under the current estimate, and the normal equations of their residuals.
     NormalEquations eq;
@@ -137,7 +138,11 @@ RegistrationResult align_to_voxel_map(std::span<const Eigen::Vector3d> source, c
       return result;
     }
     result.T_target_source = exp_update(delta) * result.T_target_source;
-    if (delta.norm() < settings.convergence_step) {
+    // Converged: a step below the bound, or a small step that no longer lowers the error (the
+    // correspondences flip between two sets and the pose between two poses this close).
+    const bool stalled = delta.norm() < 10.0 * settings.convergence_step && result.rmse_m >= previous_rmse;
+    previous_rmse = result.rmse_m;
+    if (delta.norm() < settings.convergence_step || stalled) {
       result.converged = true;
       return result;
     }
