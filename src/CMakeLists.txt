@@ -51,11 +51,11 @@ planemap_add_layer(evaluation PUBLIC_DEPS planemap::sim planemap::regions planem
 # city: Velodyne ground plane from ring geometry, random plane extraction, Mean Shift segments,
 # local and global city maps.
 planemap_add_layer(city PUBLIC_DEPS planemap::common planemap::geometry planemap::regions PRIVATE_DEPS nanoflann::nanoflann)
-# config: all parameters as one YAML document (planemap config / --config).
-planemap_add_layer(config PUBLIC_DEPS planemap::sim planemap::render planemap::pipeline planemap::city planemap::navigable PRIVATE_DEPS yaml-cpp)
 # odometry: scan alignment and 6-DoF LIDAR odometry (voxel descriptors, Bhattacharyya matching,
 # RANSAC + Umeyama, point-to-plane ICP on a bounded voxel map).
 planemap_add_layer(odometry PUBLIC_DEPS planemap::common)
+# config: all parameters as one YAML document (planemap config / --config).
+planemap_add_layer(config PUBLIC_DEPS planemap::sim planemap::render planemap::pipeline planemap::city planemap::navigable planemap::odometry PRIVATE_DEPS yaml-cpp)
 # viewer: the scene `planemap view` shows and its three.js page (bundled from viewer/ at build time).
 planemap_add_layer(viewer PUBLIC_DEPS planemap::io planemap::regions PRIVATE_DEPS nlohmann_json::nlohmann_json)
 if(TARGET planemap_viewer)

@@ -30,6 +30,7 @@ void add_regions_command(CLI::App& app, Context& context);
 void add_evaluate_command(CLI::App& app, Context& context);
 void add_city_command(CLI::App& app, Context& context);
 void add_navigable_command(CLI::App& app, Context& context);
+void add_odometry_command(CLI::App& app, Context& context);
 void add_view_command(CLI::App& app, Context& context);
 
 /// The PNG of a result: the cloud (cropped to the bounding box when the pipeline used one) coloured

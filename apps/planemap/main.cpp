@@ -41,6 +41,7 @@ int run(int argc, char** argv) {
   planemap::cli::add_regions_command(app, context);
   planemap::cli::add_evaluate_command(app, context);
   planemap::cli::add_navigable_command(app, context);
+  planemap::cli::add_odometry_command(app, context);
   planemap::cli::add_city_command(app, context);
   planemap::cli::add_view_command(app, context);
   planemap::cli::add_simulate_command(app, context);

@@ -8,6 +8,7 @@
 
 #include "planemap/city_map.hpp"
 #include "planemap/navigable_space.hpp"
+#include "planemap/odometry.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 #include "planemap/render.hpp"
 #include "planemap/simulate.hpp"
@@ -21,6 +22,7 @@ struct PlanemapConfig {
   RenderSettings render;
   CityMapConfig city;          ///< Section city (`planemap city`).
   NavigableSpaceConfig navigable;  ///< Section navigable (`planemap navigable`).
+  OdometryConfig odometry;         ///< Section odometry (`planemap odometry`).
 };
 
 /// The YAML text of @p config, one commented line per parameter (units and meaning).

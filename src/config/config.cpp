@@ -146,6 +146,31 @@ void visit(Visitor& v, NavigableSpaceConfig& c) {
   v.field("robot_height", c.robot_height, "obstacles higher above the ground do not block the grid [m]");
 }
 
+// Odometry (`planemap odometry`): the map, the paper's descriptor stage and the ICP refinement.
+template <typename Visitor>
+void visit(Visitor& v, OdometryConfig& c) {
+  v.field("voxel_size", c.voxel_size_m, "map voxel [m] (KISS-ICP: max range / 100; indoors 0.25-0.5)");
+  v.field("min_range", c.min_range_m, "nearer points (the vehicle) are dropped [m]");
+  v.field("max_range", c.max_range_m, "farther points are dropped [m]");
+  v.field("max_points_per_voxel", c.max_points_per_voxel, "bound on the map's points per voxel");
+  v.field("frame_cell_ratio", c.frame_cell_ratio, "the scan joins the map downsampled to this fraction of a voxel");
+  v.field("source_cell_ratio", c.source_cell_ratio, "ICP registers the scan downsampled to this many voxels");
+  v.field("local_map_radius", c.local_map_radius_m, "voxels farther from the sensor are forgotten [m]");
+  v.field("max_plane_rms", c.geometry.max_plane_rms_m, "planar voxels: RMS distance to their plane below this [m] (eq. 3)");
+  v.field("histogram_bins", c.geometry.histogram_bins, "bins of the normal-pair histogram descriptor (the paper: 1000)");
+  v.field("use_descriptors", c.use_descriptors, "run the paper's descriptor matching + RANSAC before ICP");
+  v.field("search_radius", c.matching.search_radius_m, "descriptor matches are sought this far from the prediction [m]");
+  v.field("max_bhattacharyya", c.matching.max_distance, "largest Bhattacharyya distance of a match (eq. 4)");
+  v.field("ratio_test", c.matching.ratio, "best < ratio x second best (1: off)");
+  v.field("ransac_inlier_threshold", c.ransac.inlier_threshold_m, "matched centroids closer than this agree [m]");
+  v.field("ransac_min_inliers", c.ransac.min_inliers, "fewer inliers: no descriptor correction");
+  v.field("point_to_plane", c.icp.point_to_plane, "point-to-plane on planar voxels (false: point-to-point, KISS-ICP)");
+  v.field("icp_max_iterations", c.icp.max_iterations, "Gauss-Newton iterations at most per scan");
+  v.field("initial_threshold", c.initial_threshold_m, "correspondence sigma before any motion is seen [m]");
+  v.field("global_map_cell", c.global_map_cell_m, "cell of the --map-out cloud, one mean point each [m]; 0: none");
+  v.field("scan_period", c.scan_period_s, "time between scans, for TUM timestamps [s]");
+}
+
 template <typename Visitor>
 void visit_sections(Visitor& v, PlanemapConfig& c) {
   v.section("simulation", c.simulation);
@@ -160,6 +185,7 @@ void visit_sections(Visitor& v, PlanemapConfig& c) {
   v.section("render", c.render);
   v.section("city", c.city);
   v.section("navigable", c.navigable);
+  v.section("odometry", c.odometry);
 }
 
 // ---- enum <-> text ----
