@@ -44,3 +44,31 @@ if(TARGET planemap_planar_region_bench)
                    "the PCL planar-regions peer is skipped (apt-get install libpcl-dev)")
   endif()
 endif()
+
+# Trajectory scoring for the odometry peer scripts (no Google Benchmark): KITTI poses in, the KITTI
+# metric, RPE and ATE of planemap::evaluate_trajectory out as JSON.
+add_executable(planemap_evaluate_trajectory trajectory_eval.cpp)
+target_link_libraries(planemap_evaluate_trajectory PRIVATE planemap::core)
+planemap_set_warnings(planemap_evaluate_trajectory)
+
+# PCL peer of scan alignment / odometry (issue 6): frame-to-frame GICP, benchmarks only, never in the
+# library. Components only and SYSTEM includes, as the planar-regions peer above.
+find_package(PCL 1.13 QUIET COMPONENTS common kdtree search filters features registration)
+if(PCL_FOUND)
+  message(STATUS "planemap: PCL ${PCL_VERSION} found: building the PCL GICP odometry peer")
+  add_executable(planemap_pcl_gicp_peer peers/pcl_gicp_odometry.cpp)
+  target_include_directories(planemap_pcl_gicp_peer SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(planemap_pcl_gicp_peer PRIVATE planemap::core pcl_common pcl_kdtree pcl_search pcl_filters
+                        pcl_features pcl_registration pcl_sample_consensus)
+  if(PCL_DEFINITIONS)
+    separate_arguments(planemap_pcl_gicp_definitions UNIX_COMMAND "${PCL_DEFINITIONS}")
+    target_compile_options(planemap_pcl_gicp_peer PRIVATE ${planemap_pcl_gicp_definitions})
+  endif()
+  planemap_set_warnings(planemap_pcl_gicp_peer)
+  # GCC 12 -Warray-bounds false positive on Eigen's packet loads inlined from PCL's own
+  # TransformationEstimationSVD template (instantiated in this file, so SYSTEM does not hide it).
+  target_compile_options(planemap_pcl_gicp_peer PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds>)
+else()
+  message(STATUS "planemap: PCL >= 1.13 (common kdtree search filters features registration) not found: "
+                 "the PCL GICP odometry peer is skipped (apt-get install libpcl-dev)")
+endif()
