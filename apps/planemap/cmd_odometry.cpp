@@ -58,6 +58,9 @@ void run_odometry(const OdometryOptions& options, const Context& context) {
   if (options.resume && options.state.empty()) throw InvalidArgument("--resume needs --state FILE");
   if (options.checkpoint_every < 1) throw InvalidArgument("--checkpoint-every must be >= 1");
   OdometryPipeline pipeline(context.config.odometry);
+  for (const auto* out : {&options.poses_out, &options.tum_out, &options.map_out, &options.state}) {
+    if (!out->empty() && out->has_parent_path()) ensure_directory(out->parent_path());
+  }
   // Resuming: the saved scans are skipped; the state must not hold more scans than the inputs.
   if (options.resume && std::filesystem::exists(options.state)) {
     pipeline.load_state(options.state);

@@ -153,6 +153,38 @@ printf 'navigable:\n  max_step_height: -1\n' >"$work/nav_bad.yaml"
 expect 2 "navigable: out-of-range config" -- "$planemap" --config "$work/nav_bad.yaml" navigable "$work/sim/scan_000000.pcd" -o "$work/nav2"
 check "navigable: message names the parameter" grep -q "max_step_height" "$work/err"
 
+# odometry: a 5-scan street drive (sensor frame), poses against the truth, resume, bad input.
+expect 0 "simulate a drive for odometry" -- "$planemap" --quiet simulate street --sensor velodyne --trajectory --num-scans 5 --step 1 \
+  --sensor-frame -o "$work/drive"
+expect 0 "odometry" -- "$planemap" odometry "$work/drive"/scan_*.pcd --poses-out "$work/odo/poses.txt" --tum-out "$work/odo/poses.tum" \
+  --map-out "$work/odo/map.ply" --state "$work/odo/state.bin" --checkpoint-every 2
+check "odometry: one KITTI pose per scan" test "$(wc -l <"$work/odo/poses.txt")" -eq 5
+check "odometry: one TUM pose per scan" test "$(wc -l <"$work/odo/poses.tum")" -eq 5
+check "odometry: map and state written" test -s "$work/odo/map.ply" -a -s "$work/odo/state.bin"
+check "odometry: stage timings printed" grep -q "median ms per scan" "$work/out"
+# The car drives 4 m along +x: the last pose's x (4th number of line 5) is within 10 cm of it.
+check "odometry: the last pose is 4 m ahead" awk 'NR == 5 { exit !($4 > 3.9 && $4 < 4.1) }' "$work/odo/poses.txt"
+check "odometry: no temporary files left" test -z "$(find "$work/odo" -name '.*.tmp.*')"
+expect 0 "odometry: first part" -- "$planemap" --quiet odometry "$work/drive"/scan_00000[0-2].pcd --poses-out "$work/odo2/poses.txt" \
+  --state "$work/odo2/state.bin"
+expect 0 "odometry: resume" -- "$planemap" --quiet odometry "$work/drive"/scan_*.pcd --poses-out "$work/odo2/poses.txt" \
+  --state "$work/odo2/state.bin" --resume
+check "odometry: resumed run gives the same poses" cmp -s "$work/odo/poses.txt" "$work/odo2/poses.txt"
+expect 3 "odometry: state with more scans than inputs" -- "$planemap" odometry "$work/drive/scan_000000.pcd" \
+  --poses-out "$work/odo2/p.txt" --state "$work/odo2/state.bin" --resume
+check "odometry: message names the state" grep -q "state.bin" "$work/err"
+head -c 100 "$work/odo/state.bin" >"$work/odo/cut.bin"
+expect 3 "odometry: truncated state" -- "$planemap" odometry "$work/drive"/scan_*.pcd --poses-out "$work/odo2/p.txt" \
+  --state "$work/odo/cut.bin" --resume
+check "odometry: truncated state named" grep -q "cut.bin" "$work/err"
+expect 2 "odometry: --resume without --state" -- "$planemap" odometry "$work/drive/scan_000000.pcd" --poses-out "$work/p.txt" --resume
+expect 2 "odometry: no --poses-out" -- "$planemap" odometry "$work/drive/scan_000000.pcd"
+expect 3 "odometry: missing scan" -- "$planemap" odometry "$work/drive/scan_000000.pcd" "$work/missing_scan.pcd" --poses-out "$work/p.txt"
+check "odometry: message names the scan" grep -q "missing_scan.pcd" "$work/err"
+printf 'odometry:\n  voxel_size: 0\n' >"$work/odo_bad.yaml"
+expect 2 "odometry: out-of-range config" -- "$planemap" --config "$work/odo_bad.yaml" odometry "$work/drive/scan_000000.pcd" --poses-out "$work/p.txt"
+check "odometry: message names the parameter" grep -q "voxel_size" "$work/err"
+
 expect 0 "demo" -- "$planemap" demo -o "$work/demo"
 check "demo found regions" test "$(grep -c '"kind": "plane"' "$work/demo/regions.json")" -ge 5
 check "demo wrote every output" test -s "$work/demo/demo.png" -a -s "$work/demo/labels.bin" -a -s "$work/demo/regions.ply" -a -s "$work/demo/scan.ply"
