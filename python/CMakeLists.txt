@@ -1,7 +1,7 @@
 # The planemap Python package: the private extension _planemap (python/src/) under the typed layer
 # python/planemap/. The build tree's ${PROJECT_BINARY_DIR}/python is importable as it is
 # (PYTHONPATH=build/ci/python); `cmake --install` puts the package into PLANEMAP_PYTHON_INSTALL_DIR.
-if(NOT TARGET planemap::pipeline OR NOT TARGET planemap::sim OR NOT TARGET planemap::city OR NOT TARGET planemap::navigable)
+if(NOT TARGET planemap::pipeline OR NOT TARGET planemap::sim OR NOT TARGET planemap::city OR NOT TARGET planemap::navigable OR NOT TARGET planemap::odometry)
   message(STATUS "planemap: Python module skipped until the layers it needs are built")
   return()
 endif()
@@ -15,7 +15,7 @@ file(GLOB extension_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.
 # NO_EXTRAS: no LTO (GCC 12 reports false -Wstringop-overflow inside std::string at the LTO link,
 # which -Werror turns into a failure) and no strip; the static libraries are not LTO objects anyway.
 pybind11_add_module(_planemap NO_EXTRAS ${extension_sources})
-target_link_libraries(_planemap PRIVATE planemap::io planemap::sim planemap::pipeline planemap::city planemap::navigable)
+target_link_libraries(_planemap PRIVATE planemap::io planemap::sim planemap::pipeline planemap::city planemap::navigable planemap::odometry)
 target_include_directories(_planemap PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 planemap_set_warnings(_planemap)
 set_target_properties(_planemap PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PLANEMAP_PYTHON_PACKAGE_DIR})

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Scan alignment / odometry peers (issue 6): Open3D point-to-plane ICP (open3d_odometry.py) and PCL
-# GICP (planemap_pcl_gicp_peer), one thread each, on
+# Scan alignment / odometry (issue 6): planemap odometry (its defaults) against its peers, Open3D
+# point-to-plane ICP (open3d_odometry.py) and PCL GICP (planemap_pcl_gicp_peer), one thread each, on
 #   1. ../shared/data/scan_pair: both directions of the pair against relative.txt ("target <- source"),
 #   2. ../shared/data/kitti/000000-000005.bin: sequence mode (no trusted poses: the peers are compared
 #      with each other, and their per-frame motion printed),
@@ -35,6 +35,22 @@ done
 evaluate=$build/bench/planemap_evaluate_trajectory
 [[ -d $data/scan_pair && -d $data/kitti ]] || { echo "$0: $data (../shared/data) is absent" >&2; exit 2; }
 
+# planemap_pair A B: planemap odometry on the two scans (the first defines the map frame; the second
+# starts from the identity), printed as a --pair peer prints: the 4x4 T with p_A = T p_B, time_ms.
+planemap_pair() {
+  nice -n 19 "$build/planemap" odometry "$1" "$2" --poses-out "$out/pair-planemap-poses.txt" >"$out/pair-planemap.log" 2>&1
+  awk 'NR == 2 { printf "%s %s %s %s\n%s %s %s %s\n%s %s %s %s\n0 0 0 1\n", $1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12 }' \
+    "$out/pair-planemap-poses.txt"
+  echo "time_ms $(sed -n 's/.*total \([0-9.]*\).*/\1/p' "$out/pair-planemap.log")"
+}
+
+# planemap_sequence TAG SCANS...: planemap odometry -> OUT/TAG-planemap.txt; prints its stage medians.
+planemap_sequence() {
+  local tag=$1
+  shift
+  nice -n 19 "$build/planemap" odometry "$@" --poses-out "$out/$tag-planemap.txt" 2>/dev/null | grep "median ms"
+}
+
 # peer NAME ARGS...: runs one peer (open3d or pcl) with the given mode arguments.
 peer() {
   local name=$1
@@ -49,6 +65,11 @@ peer() {
 echo "# machine: $(nproc --all) cores; $(uptime)"
 echo "## scan_pair vs relative.txt (target <- source)"
 pair=$data/scan_pair
+for order in "251370668 251371071" "251371071 251370668"; do
+  read -r a b <<<"$order"
+  planemap_pair "$pair/$a.pcd" "$pair/$b.pcd" >"$out/pair-planemap-$a-$b.txt"
+  echo "planemap A=$a (target) B=$b (source): $("$python" "$here/compare_transform.py" "$out/pair-planemap-$a-$b.txt" "$pair/relative.txt")"
+done
 for name in open3d pcl; do
   for order in "251370668 251371071" "251371071 251370668"; do
     read -r a b <<<"$order"
@@ -66,11 +87,14 @@ sequence() {
 
 echo "## KITTI 000000-000005"
 kitti=("$data"/kitti/00000[0-5].bin)
+echo "planemap: $(planemap_sequence kitti "${kitti[@]}")"
+echo "planemap per-frame motion [m]: $(awk 'NR > 1 { d = sqrt(($4 - x) ^ 2 + ($8 - y) ^ 2 + ($12 - z) ^ 2); printf "%.3f ", d } { x = $4; y = $8; z = $12 }' "$out/kitti-planemap.txt")"
 for name in open3d pcl; do
   sequence $name kitti "${kitti[@]}"
   echo "$name per-frame motion [m]: $(awk 'NR > 1 { d = sqrt(($4 - x) ^ 2 + ($8 - y) ^ 2 + ($12 - z) ^ 2); printf "%.3f ", d } { x = $4; y = $8; z = $12 }' "$out/kitti-$name.txt")"
 done
 echo "pcl vs open3d (open3d as reference): $("$evaluate" "$out/kitti-open3d.txt" "$out/kitti-pcl.txt" --lengths auto)"
+echo "planemap vs pcl (pcl as reference): $("$evaluate" "$out/kitti-pcl.txt" "$out/kitti-planemap.txt" --lengths auto)"
 
 echo "## street, $num_scans scans"
 street=$out/street$num_scans
@@ -79,6 +103,8 @@ if [[ ! -f $street/poses.txt ]]; then
     --sensor-frame -o "$street" >/dev/null
 fi
 scans=("$street"/scan_*.pcd)
+echo "planemap: $(planemap_sequence street "${scans[@]}")"
+echo "planemap: $("$evaluate" "$street/poses.txt" "$out/street-planemap.txt" --lengths "$lengths")"
 for name in open3d pcl; do
   sequence $name street "${scans[@]}"
   echo "$name: $("$evaluate" "$street/poses.txt" "$out/street-$name.txt" --lengths "$lengths")"

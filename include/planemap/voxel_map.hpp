@@ -38,7 +38,11 @@ struct Voxel {
   bool has_plane = false;                   ///< Enough points for a plane (planar or not).
   bool planar = false;
   std::vector<float> descriptor;            ///< Non-planar voxels only: normal_dot_histogram().
-  bool dirty = true;                        ///< Points changed since update_geometry().
+  /// The plane and descriptor are out of date: the points doubled (or filled the voxel) since they
+  /// were last computed. Refitting on every new point would cost most of a scan's map update for
+  /// planes that barely move.
+  bool dirty = false;
+  std::uint32_t fitted_points = 0;          ///< Points when the geometry was last computed.
 };
 
 /// Sparse voxel map with a bounded number of points per voxel (KISS-ICP's local map, with the
@@ -57,7 +61,7 @@ class VoxelMap {
   void add_points(std::span<const Eigen::Vector3d> points);
   /// Drops the voxels whose centroid is farther than @p radius_m from @p center.
   void remove_far_from(const Eigen::Vector3d& center, double radius_m);
-  /// Recomputes the plane and descriptor of every voxel changed since the last call.
+  /// Recomputes the plane and descriptor of every dirty voxel.
   void update_geometry(const VoxelGeometrySettings& settings);
   void clear() noexcept { voxels_.clear(); }
 

@@ -14,6 +14,8 @@ segment_ground, GroundSettings
     Ground points of a LIDAR scan.
 navigable, NavigableConfig
     Navigable space, obstacle mesh and traversability grid of a scan.
+Odometry, OdometryConfig, align_scans
+    Scan alignment and LIDAR odometry: trajectory and global map.
 extract_planes, PlaneExtractionSettings
     City planes: random plane extraction from the non-ground points of a scan.
 from_open3d, to_open3d
@@ -30,6 +32,16 @@ from .cloud import Cloud, read_cloud, write_cloud
 from .ground import GroundCell, GroundResult, GroundSettings, RingRecoverySettings, segment_ground
 from .interop import from_open3d, to_open3d
 from .navigable import NavigableConfig, NavigableResult, navigable
+from .odometry import (
+    DescriptorMatchSettings,
+    IcpSettings,
+    Odometry,
+    OdometryConfig,
+    OdometryStep,
+    RansacSettings,
+    VoxelGeometrySettings,
+    align_scans,
+)
 from .regions import (
     BoxFilterConfig,
     ConcaveHullSettings,
@@ -53,7 +65,8 @@ __version__ = "0.1.0"
 __all__ = [
     "BoxFilterConfig", "Cloud", "ConcaveHullSettings", "ConvexDecompositionSettings", "ExtractedPlane", "Face",
     "FlyingPointFilterConfig", "GroundCell", "GroundResult", "GroundSettings", "InputError",
-    "NavigableConfig", "NavigableResult", "OccupancyMapConfig", "PlaneExtractionResult", "PlaneExtractionSettings", "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline",
+    "DescriptorMatchSettings", "IcpSettings", "NavigableConfig", "NavigableResult", "OccupancyMapConfig", "Odometry",
+    "OdometryConfig", "OdometryStep", "RansacSettings", "VoxelGeometrySettings", "align_scans", "PlaneExtractionResult", "PlaneExtractionSettings", "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline",
     "RegionResult", "RingRecoverySettings", "SCENES", "SENSORS", "Scan", "Simulation", "from_open3d",
     "extract_planes", "navigable", "read_cloud", "segment_ground", "simulate", "to_open3d", "write_cloud",
 ]

@@ -16,6 +16,7 @@
 #include "planemap/ground_segmentation.hpp"
 #include "planemap/io.hpp"
 #include "planemap/navigable_space.hpp"
+#include "planemap/odometry.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 #include "planemap/plane_extraction.hpp"
 #include "planemap/simulate.hpp"
@@ -88,6 +89,35 @@ py::dict result_to_dict(PlanarRegionResult&& result) {
 }
 
 PyObject* input_error_type = nullptr;
+
+// One odometry step as a dict: poses as (4, 4) arrays, counts, the ICP result and stage timings.
+py::dict odometry_step_to_dict(const OdometryStep& step) {
+  py::dict out;
+  out["T_map_sensor"] = pose_to_array(step.T_map_sensor);
+  out["T_map_sensor_predicted"] = pose_to_array(step.T_map_sensor_predicted);
+  out["num_points_used"] = step.num_points_used;
+  out["num_descriptor_voxels"] = step.num_descriptor_voxels;
+  out["num_matches"] = step.num_matches;
+  out["num_match_inliers"] = step.num_match_inliers;
+  out["descriptor_correction_applied"] = step.descriptor_correction_applied;
+  out["converged"] = step.icp.converged;
+  out["iterations"] = step.icp.iterations;
+  out["num_correspondences"] = step.icp.num_correspondences;
+  out["num_plane_correspondences"] = step.icp.num_plane_correspondences;
+  out["rmse_m"] = step.icp.rmse_m;
+  out["correspondence_bound_m"] = step.correspondence_bound_m;
+  const OdometryTimings& t = step.timings;
+  py::dict ms;
+  ms["preprocess"] = t.preprocess_ms;
+  ms["descriptors"] = t.descriptors_ms;
+  ms["matching"] = t.matching_ms;
+  ms["ransac"] = t.ransac_ms;
+  ms["icp"] = t.icp_ms;
+  ms["map_update"] = t.map_update_ms;
+  ms["total"] = t.total_ms();
+  out["timings_ms"] = ms;
+  return out;
+}
 
 }  // namespace
 
@@ -326,6 +356,51 @@ PYBIND11_MODULE(_planemap, m) {
         return ms;
       },
       py::arg("cloud"), py::arg("config"), py::arg("repeats"));
+
+  m.def("default_odometry_config", [] { return odometry_config_to_dict(OdometryConfig{}); });
+  m.def(
+      "check_odometry_config", [](const py::dict& values) { return odometry_config_to_dict(odometry_config_from_dict(values)); },
+      py::arg("config"));
+  py::class_<OdometryPipeline>(m, "OdometryPipeline")
+      .def(py::init([](const py::dict& config) { return std::make_unique<OdometryPipeline>(odometry_config_from_dict(config)); }),
+           py::arg("config"))
+      .def(
+          "register_scan",
+          [](OdometryPipeline& pipeline, const py::object& points, const py::object& sensor_pose, const py::object& guess) {
+            const CloudArgument argument(points, sensor_pose, NanPolicy::kAllow);
+            std::optional<Eigen::Isometry3d> T_guess;
+            if (!guess.is_none()) T_guess = pose_from_object(guess, "T_map_sensor_guess");
+            OdometryStep step;
+            {
+              py::gil_scoped_release release;
+              step = pipeline.register_scan(argument.cloud(), T_guess);
+            }
+            return odometry_step_to_dict(step);
+          },
+          py::arg("points"), py::arg("sensor_pose") = py::none(), py::arg("T_map_sensor_guess") = py::none())
+      .def_property_readonly("poses",
+                             [](const OdometryPipeline& p) {
+                               const auto n = static_cast<py::ssize_t>(p.poses().size());
+                               py::array_t<double> out({n, py::ssize_t{4}, py::ssize_t{4}});
+                               auto o = out.mutable_unchecked<3>();
+                               for (py::ssize_t i = 0; i < n; ++i)
+                                 for (py::ssize_t r = 0; r < 4; ++r)
+                                   for (py::ssize_t c = 0; c < 4; ++c) o(i, r, c) = p.poses()[static_cast<std::size_t>(i)].matrix()(r, c);
+                               return out;
+                             })
+      .def("global_map", [](const OdometryPipeline& p) { return p.global_map(); })
+      .def("local_map_points",
+           [](const OdometryPipeline& p) {
+             const std::vector<Eigen::Vector3d> points = p.local_map().points();
+             py::array_t<double> out({static_cast<py::ssize_t>(points.size()), py::ssize_t{3}});
+             auto o = out.mutable_unchecked<2>();
+             for (std::size_t i = 0; i < points.size(); ++i)
+               for (py::ssize_t k = 0; k < 3; ++k) o(static_cast<py::ssize_t>(i), k) = points[i](k);
+             return out;
+           })
+      .def("save_state", [](const OdometryPipeline& p, const std::filesystem::path& file) { p.save_state(file); }, py::arg("path"))
+      .def("load_state", [](OdometryPipeline& p, const std::filesystem::path& file) { p.load_state(file); }, py::arg("path"))
+      .def_property_readonly("config", [](const OdometryPipeline& p) { return odometry_config_to_dict(p.config()); });
 
   m.def("default_plane_settings", [] { return plane_settings_to_dict(PlaneExtractionSettings{}); });
   m.def(

@@ -223,6 +223,47 @@ void visit(V& v, NavigableSpaceConfig& c) {
 }
 
 template <typename V>
+void visit(V& v, OdometryConfig& c) {
+  v.field("voxel_size_m", c.voxel_size_m);
+  v.field("min_range_m", c.min_range_m);
+  v.field("max_range_m", c.max_range_m);
+  v.field("max_points_per_voxel", c.max_points_per_voxel);
+  v.field("frame_cell_ratio", c.frame_cell_ratio);
+  v.field("source_cell_ratio", c.source_cell_ratio);
+  v.field("local_map_radius_m", c.local_map_radius_m);
+  v.section("geometry", [&](V& s) {
+    s.field("min_points", c.geometry.min_points);
+    s.field("max_plane_rms_m", c.geometry.max_plane_rms_m);
+    s.field("histogram_bins", c.geometry.histogram_bins);
+    s.field("normal_neighbors", c.geometry.normal_neighbors);
+  });
+  v.field("use_descriptors", c.use_descriptors);
+  v.section("matching", [&](V& s) {
+    s.field("search_radius_m", c.matching.search_radius_m);
+    s.field("max_distance", c.matching.max_distance);
+    s.field("ratio", c.matching.ratio);
+    s.field("mutual", c.matching.mutual);
+  });
+  v.section("ransac", [&](V& s) {
+    s.field("max_iterations", c.ransac.max_iterations);
+    s.field("inlier_threshold_m", c.ransac.inlier_threshold_m);
+    s.field("min_inliers", c.ransac.min_inliers);
+    s.field("confidence", c.ransac.confidence);
+    s.field("seed", c.ransac.seed);
+  });
+  v.field("max_descriptor_correction_m", c.max_descriptor_correction_m);
+  v.section("icp", [&](V& s) {
+    s.field("max_iterations", c.icp.max_iterations);
+    s.field("convergence_step", c.icp.convergence_step);
+    s.field("point_to_plane", c.icp.point_to_plane);
+  });
+  v.field("initial_threshold_m", c.initial_threshold_m);
+  v.field("min_motion_m", c.min_motion_m);
+  v.field("global_map_cell_m", c.global_map_cell_m);
+  v.field("scan_period_s", c.scan_period_s);
+}
+
+template <typename V>
 void visit(V& v, GroundSegmentationSettings& c) {
   v.field("method", c.method);
   v.section("rings", [&](V& s) {
@@ -323,6 +364,14 @@ py::dict navigable_config_to_dict(const NavigableSpaceConfig& config) { return t
 NavigableSpaceConfig navigable_config_from_dict(const py::dict& values) {
   NavigableSpaceConfig config = from_dict<NavigableSpaceConfig>(values);
   config.validate();
+  return config;
+}
+
+py::dict odometry_config_to_dict(const OdometryConfig& config) { return to_dict(config); }
+
+OdometryConfig odometry_config_from_dict(const py::dict& values) {
+  OdometryConfig config = from_dict<OdometryConfig>(values);
+  validate(config);
   return config;
 }
 

@@ -8,6 +8,7 @@
 
 #include "planemap/ground_segmentation.hpp"
 #include "planemap/navigable_space.hpp"
+#include "planemap/odometry.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 #include "planemap/plane_extraction.hpp"
 
@@ -34,6 +35,9 @@ namespace py = pybind11;
 /// The defaults with the keys of @p values applied, then validated.
 /// @throws py::value_error for an unknown key or a wrong type; planemap::InvalidArgument when out of range.
 [[nodiscard]] NavigableSpaceConfig navigable_config_from_dict(const py::dict& values);
+[[nodiscard]] py::dict odometry_config_to_dict(const OdometryConfig& config);
+/// @throws InvalidArgument (validate()) or py::value_error for an unknown key.
+[[nodiscard]] OdometryConfig odometry_config_from_dict(const py::dict& values);
 
 [[nodiscard]] py::dict plane_settings_to_dict(const PlaneExtractionSettings& settings);
 /// @throws py::value_error for an unknown key or a wrong type.

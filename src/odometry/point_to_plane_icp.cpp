@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <Eigen/Cholesky>
 
@@ -22,8 +23,38 @@ void check_settings(const IcpSettings& s) {
   if (!positive(s.convergence_step)) throw InvalidArgument("IcpSettings::convergence_step must be > 0 and finite");
 }
 
-const std::array<VoxelKey, 7> kFaceNeighbors = {VoxelKey(0, 0, 0), VoxelKey(1, 0, 0), VoxelKey(-1, 0, 0), VoxelKey(0, 1, 0),
-                                               VoxelKey(0, -1, 0), VoxelKey(0, 0, 1), VoxelKey(0, 0, -1)};
+// The 27 voxels around a point's voxel: itself and its 6 face neighbours first (the plane search),
+// then the rest (the nearest-point search).
+constexpr int kFaceCount = 7;
+const std::array<VoxelKey, 27> kNeighborhood = [] {
+  std::array<VoxelKey, 27> offsets;
+  offsets[0] = VoxelKey(0, 0, 0);
+  int n = 1;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const int sign : {1, -1}) offsets[static_cast<std::size_t>(n++)] = VoxelKey::Unit(axis) * sign;
+  }
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (std::abs(dx) + std::abs(dy) + std::abs(dz) >= 2) offsets[static_cast<std::size_t>(n++)] = VoxelKey(dx, dy, dz);
+      }
+    }
+  }
+  return offsets;
+}();
+
+// The voxels around one source point, looked up again only when the point changes voxel (between
+// iterations it rarely does): the hash lookups are most of ICP's time otherwise.
+struct Neighborhood {
+  VoxelKey key = VoxelKey::Constant(std::numeric_limits<int>::min());
+  std::array<const Voxel*, 27> voxels{};
+
+  void update(const VoxelKey& new_key, const VoxelMap& map) {
+    if (new_key == key) return;
+    key = new_key;
+    for (std::size_t i = 0; i < voxels.size(); ++i) voxels[i] = map.find(key + kNeighborhood[i]);
+  }
+};
 
 using Hessian = Eigen::Matrix<double, 6, 6>;
 using Gradient = Eigen::Matrix<double, 6, 1>;
@@ -45,16 +76,17 @@ struct NormalEquations {
 };
 
 // The planar voxel near q whose plane passes closest to it: a point-to-plane pair.
-bool add_plane_pair(const Eigen::Vector3d& q, const VoxelKey& key, const VoxelMap& map, double bound, double kernel2, NormalEquations& eq) {
+bool add_plane_pair(const Eigen::Vector3d& q, const Neighborhood& around, double voxel_size, double bound, double kernel2,
+                    NormalEquations& eq) {
   const Voxel* best = nullptr;
   double best_r = bound;
-  for (const VoxelKey& offset : kFaceNeighbors) {
-    const Voxel* v = map.find(key + offset);
+  for (int i = 0; i < kFaceCount; ++i) {
+    const Voxel* v = around.voxels[static_cast<std::size_t>(i)];
     if (v == nullptr || !v->planar) continue;
     const Eigen::Vector3d d = q - v->centroid;
     const double r = v->normal.dot(d);
     // The plane is a patch of about one voxel: q must lie over it, not over its extension.
-    if (std::abs(r) < std::abs(best_r) && (d - r * v->normal).squaredNorm() < map.voxel_size() * map.voxel_size()) {
+    if (std::abs(r) < std::abs(best_r) && (d - r * v->normal).squaredNorm() < voxel_size * voxel_size) {
       best = v;
       best_r = r;
     }
@@ -69,21 +101,16 @@ bool add_plane_pair(const Eigen::Vector3d& q, const VoxelKey& key, const VoxelMa
 }
 
 // The nearest stored point around q (27 voxels, KISS-ICP's search): a point-to-point pair.
-void add_point_pair(const Eigen::Vector3d& q, const VoxelKey& key, const VoxelMap& map, double bound, double kernel2, NormalEquations& eq) {
+void add_point_pair(const Eigen::Vector3d& q, const Neighborhood& around, double bound, double kernel2, NormalEquations& eq) {
   double best2 = bound * bound;
   const Eigen::Vector3d* nearest = nullptr;
-  for (int dx = -1; dx <= 1; ++dx) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dz = -1; dz <= 1; ++dz) {
-        const Voxel* v = map.find(key + VoxelKey(dx, dy, dz));
-        if (v == nullptr) continue;
-        for (const Eigen::Vector3d& m : v->points) {
-          const double d2 = (q - m).squaredNorm();
-          if (d2 < best2) {
-            best2 = d2;
-            nearest = &m;
-          }
-        }
+  for (const Voxel* v : around.voxels) {
+    if (v == nullptr) continue;
+    for (const Eigen::Vector3d& m : v->points) {
+      const double d2 = (q - m).squaredNorm();
+      if (d2 < best2) {
+        best2 = d2;
+        nearest = &m;
       }
     }
   }
@@ -116,14 +143,15 @@ RegistrationResult align_to_voxel_map(std::span<const Eigen::Vector3d> source, c
   if (source.empty() || target.empty()) return result;
   const double kernel2 = settings.kernel_scale_m * settings.kernel_scale_m;
   double previous_rmse = std::numeric_limits<double>::infinity();
+  std::vector<Neighborhood> around(source.size());
   for (int it = 0; it < settings.max_iterations; ++it) {
     // Correspondences under the current estimate, and the normal equations of their residuals.
     NormalEquations eq;
-    for (const Eigen::Vector3d& p : source) {
-      const Eigen::Vector3d q = result.T_target_source * p;
-      const VoxelKey key = target.key_of(q);
-      if (settings.point_to_plane && add_plane_pair(q, key, target, settings.max_correspondence_m, kernel2, eq)) continue;
-      add_point_pair(q, key, target, settings.max_correspondence_m, kernel2, eq);
+    for (std::size_t i = 0; i < source.size(); ++i) {
+      const Eigen::Vector3d q = result.T_target_source * source[i];
+      around[i].update(target.key_of(q), target);
+      if (settings.point_to_plane && add_plane_pair(q, around[i], target.voxel_size(), settings.max_correspondence_m, kernel2, eq)) continue;
+      add_point_pair(q, around[i], settings.max_correspondence_m, kernel2, eq);
     }
     result.iterations = it + 1;
     result.num_correspondences = eq.pairs;
@@ -154,10 +182,11 @@ std::size_t count_supported_points(std::span<const Eigen::Vector3d> source, cons
                                    const Eigen::Isometry3d& T_target_source, double max_distance_m) {
   // The same correspondences as one ICP iteration, counted instead of solved.
   NormalEquations eq;
+  Neighborhood around;
   for (const Eigen::Vector3d& p : source) {
     const Eigen::Vector3d q = T_target_source * p;
-    const VoxelKey key = target.key_of(q);
-    if (!add_plane_pair(q, key, target, max_distance_m, 1.0, eq)) add_point_pair(q, key, target, max_distance_m, 1.0, eq);
+    around.update(target.key_of(q), target);
+    if (!add_plane_pair(q, around, target.voxel_size(), max_distance_m, 1.0, eq)) add_point_pair(q, around, max_distance_m, 1.0, eq);
   }
   return eq.pairs;
 }

@@ -107,8 +107,10 @@ void VoxelMap::add_points(std::span<const Eigen::Vector3d> points) {
     if (voxel.points.size() >= static_cast<std::size_t>(max_points_)) continue;
     if (voxel.points.empty()) voxel.points.reserve(static_cast<std::size_t>(max_points_));
     voxel.points.push_back(p);
-    if (voxel.points.size() == 1 || !voxel.dirty) dirty_.push_back(code);  // new, or clean until now
+    const std::size_t n = voxel.points.size();
+    if (voxel.dirty || (n < 2 * std::size_t{voxel.fitted_points} && n < static_cast<std::size_t>(max_points_))) continue;
     voxel.dirty = true;
+    dirty_.push_back(code);
   }
 }
 
@@ -132,6 +134,7 @@ void VoxelMap::update_geometry(const VoxelGeometrySettings& settings) {
     if (it == voxels_.end()) continue;
     Voxel& voxel = it->second;
     voxel.dirty = false;
+    voxel.fitted_points = static_cast<std::uint32_t>(voxel.points.size());
     voxel.has_plane = voxel.points.size() >= static_cast<std::size_t>(settings.min_points);
     voxel.descriptor.clear();
     if (!voxel.has_plane) {
