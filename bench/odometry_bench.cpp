@@ -4,11 +4,13 @@
 //   build/ci/bench/planemap_odometry_bench --pair              (../shared/data/scan_pair vs relative.txt)
 //   build/ci/bench/planemap_odometry_bench --kitti             (consecutive ../shared/data/kitti scans)
 //   build/ci/bench/planemap_odometry_bench --sequence DIR      (a `planemap simulate --trajectory` directory)
+//   build/ci/bench/planemap_odometry_bench --descriptor-study DIR   (histogram sizes: the descriptor stage alone)
 //   build/ci/bench/planemap_odometry_bench --benchmark_repetitions=5   (Google Benchmark: time per KITTI scan)
 // Options before the mode: --no-descriptors, --point-to-point, --bins N, --voxel M.
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +24,7 @@
 #include "planemap/io.hpp"
 #include "planemap/odometry.hpp"
 #include "planemap/poses.hpp"
+#include "planemap/simulate.hpp"
 
 namespace {
 
@@ -66,9 +69,12 @@ int run_pair() {
   const PointCloud target = read_cloud(dir / "251370668.pcd");
   const PointCloud source = read_cloud(dir / "251371071.pcd");
   const Eigen::Isometry3d truth = read_matrix(dir / "relative.txt");
+  const auto start = std::chrono::steady_clock::now();
   const OdometryStep step = align_scans(source, target, g_config);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const Eigen::Isometry3d error = truth.inverse() * step.T_map_sensor;
   print_step("scan_pair", step);
+  std::printf("scan_pair: align_scans %.1f ms (both scans' preprocessing, the target's map, registration)\n", ms);
   const Eigen::Vector3d e = Eigen::AngleAxisd(error.linear()).axis() * angle_deg(error);
   std::printf("scan_pair: error rotation vector [%.3f %.3f %.3f] deg, translation [%.3f %.3f %.3f] m\n", e.x(), e.y(), e.z(),
               error.translation().x(), error.translation().y(), error.translation().z());
@@ -124,6 +130,119 @@ int run_sequence(const fs::path& dir) {
   return 0;
 }
 
+// The paper's descriptor stage alone, for each histogram size: every 10th scan of a simulated drive
+// is predicted off its true pose by a known error (0.5 m sideways and forward, 2 deg yaw); its
+// non-planar voxels are matched to the map (built by the pipeline from the scans before it) and
+// RANSAC corrects the prediction. Reported: match precision (matched centroids within 0.5 m under the
+// true pose), how often RANSAC finds a consensus, and the pose error before / after the correction.
+int run_descriptor_study(const fs::path& dir) {
+  const std::vector<Eigen::Isometry3d> truth = read_kitti_poses(dir / "poses.txt");
+  std::vector<PointCloud> scans;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "scan_%06zu.pcd", i);
+    scans.push_back(read_cloud(dir / name));
+  }
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+  offset.linear() = Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  offset.translation() = Eigen::Vector3d(0.5, 0.5, 0.0);
+  std::printf("%6s | %8s %9s | %8s %12s | %14s %14s | %8s\n", "bins", "matches", "precision", "found", "applied", "error before", "error after", "ms");
+  for (const int bins : {8, 16, 32, 64, 128, 1000}) {
+    OdometryConfig config = g_config;
+    config.geometry.histogram_bins = bins;
+    OdometryPipeline pipeline(config);
+    std::size_t matches = 0, correct = 0, trials = 0, found = 0, improved = 0;
+    double before = 0.0, after = 0.0, ms = 0.0;
+    for (std::size_t i = 0; i < scans.size(); ++i) {
+      if (i >= 10 && i % 10 == 0) {
+        const Eigen::Isometry3d T_true = truth.front().inverse() * truth[i];
+        const Eigen::Isometry3d predicted = T_true * offset;
+        std::vector<Eigen::Vector3d> frame;
+        for (const Eigen::Vector3f& p : scans[i].points) {
+          if (p.allFinite() && p.norm() > config.min_range_m && p.norm() < config.max_range_m) frame.push_back(predicted * p.cast<double>());
+        }
+        const auto start = std::chrono::steady_clock::now();
+        VoxelMap scan_voxels(config.voxel_size_m, config.max_points_per_voxel);
+        scan_voxels.add_points(voxel_downsample(frame, config.frame_cell_ratio * config.voxel_size_m));
+        scan_voxels.update_geometry(config.geometry);
+        const std::vector<VoxelMatch> m = match_voxel_descriptors(scan_voxels, pipeline.local_map(), config.matching);
+        std::vector<Eigen::Vector3d> source, target;
+        const Eigen::Isometry3d fix = T_true * predicted.inverse();  // maps the predicted frame onto the true one
+        for (const VoxelMatch& v : m) {
+          source.push_back(v.source_centroid);
+          target.push_back(v.target_centroid);
+          correct += (fix * v.source_centroid - v.target_centroid).norm() < 0.5 ? 1 : 0;
+        }
+        const RansacResult r = ransac_rigid_transform(source, target, config.ransac);
+        ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        matches += m.size();
+        ++trials;
+        const double e0 = (T_true.inverse() * predicted).translation().norm();
+        const double e1 = r.found ? (T_true.inverse() * (r.T_target_source * predicted)).translation().norm() : e0;
+        found += r.found ? 1 : 0;
+        improved += e1 < e0 ? 1 : 0;
+        before += e0;
+        after += e1;
+      }
+      (void)pipeline.register_scan(scans[i]);
+    }
+    const double n = static_cast<double>(trials);
+    std::printf("%6d | %8.1f %8.1f%% | %7.0f%% %11.0f%% | %12.3f m %12.3f m | %8.1f\n", bins, static_cast<double>(matches) / n,
+                100.0 * static_cast<double>(correct) / std::max<double>(1.0, static_cast<double>(matches)), 100.0 * static_cast<double>(found) / n,
+                100.0 * static_cast<double>(improved) / n, before / n, after / n, ms / n);
+  }
+  return 0;
+}
+
+// Google Benchmark: the whole pipeline per scan (preprocessing to map update; reading excluded), one
+// core. Each iteration registers a fresh sequence and reports the mean per scan after the first.
+void time_sequence(benchmark::State& state, const std::vector<PointCloud>& scans) {
+  if (scans.size() < 2) {
+    state.SkipWithError("the scans are absent (../shared/data)");
+    return;
+  }
+  for (auto _ : state) {
+    OdometryPipeline pipeline(g_config);
+    (void)pipeline.register_scan(scans.front());
+    const auto start = std::chrono::steady_clock::now();
+    for (std::size_t i = 1; i < scans.size(); ++i) benchmark::DoNotOptimize(pipeline.register_scan(scans[i]));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.SetIterationTime(seconds / static_cast<double>(scans.size() - 1));
+  }
+}
+
+void BM_OdometryKittiScan(benchmark::State& state) {
+  static const std::vector<PointCloud> scans = [] {
+    std::vector<PointCloud> all;
+    for (int i = 0; i < 6; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "kitti/%06d.bin", i);
+      if (!fs::exists(kData / name)) return std::vector<PointCloud>{};
+      all.push_back(read_cloud(kData / name));
+    }
+    return all;
+  }();
+  time_sequence(state, scans);
+}
+BENCHMARK(BM_OdometryKittiScan)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+void BM_OdometryStreetScan(benchmark::State& state) {
+  static const std::vector<PointCloud> scans = [] {
+    SimulationConfig config;
+    config.scene = SceneKind::kStreet;
+    config.sensor = SensorKind::kVelodyneHdl64;
+    config.trajectory = true;
+    config.num_scans = 10;
+    config.step_m = 1.0;
+    config.points_in_sensor_frame = true;
+    std::vector<PointCloud> all;
+    for (SimulatedScan& scan : simulate(config).scans) all.push_back(std::move(scan.cloud));
+    return all;
+  }();
+  time_sequence(state, scans);
+}
+BENCHMARK(BM_OdometryStreetScan)->UseManualTime()->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -142,6 +261,7 @@ int main(int argc, char** argv) {
     else if (arg == "--pair") return run_pair();
     else if (arg == "--kitti") return run_kitti();
     else if (arg == "--sequence" && i + 1 < argc) return run_sequence(argv[i + 1]);
+    else if (arg == "--descriptor-study" && i + 1 < argc) return run_descriptor_study(argv[i + 1]);
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
