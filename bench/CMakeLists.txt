@@ -9,6 +9,11 @@ foreach(source ${bench_sources})
   planemap_set_warnings(planemap_${name})
 endforeach()
 
+# The odometry bench measures KITTI residuals with a nanoflann k-d tree.
+if(TARGET planemap_odometry_bench)
+  target_link_libraries(planemap_odometry_bench PRIVATE nanoflann::nanoflann)
+endif()
+
 # The obstacle-mesh peer (CGAL's advancing-front reconstruction) is compiled into the navigable bench.
 if(TARGET planemap_navigable_bench)
   target_link_libraries(planemap_navigable_bench PRIVATE CGAL::CGAL)

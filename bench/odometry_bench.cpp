@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include <nanoflann.hpp>
+
 #include "planemap/io.hpp"
 #include "planemap/odometry.hpp"
 #include "planemap/poses.hpp"
@@ -83,6 +85,52 @@ int run_pair() {
   return 0;
 }
 
+// The residual of a step: nearest-neighbour distances from the scan's points (one per 0.5 m cell,
+// beyond 2.5 m) under T to all the previous scan's points (nanoflann k-d tree).
+struct Residual {
+  double median_m = 0.0;
+  double within_10cm_percent = 0.0;
+};
+
+struct CloudAdaptor {
+  const std::vector<Eigen::Vector3d>& points;
+  [[nodiscard]] std::size_t kdtree_get_point_count() const { return points.size(); }
+  [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i](static_cast<int>(dim)); }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const { return false; }
+};
+
+std::vector<Eigen::Vector3d> usable_points(const PointCloud& cloud) {
+  std::vector<Eigen::Vector3d> points;
+  for (const Eigen::Vector3f& p : cloud.points) {
+    if (p.allFinite() && p.norm() > 2.5) points.push_back(p.cast<double>());
+  }
+  return points;
+}
+
+Residual residual(const PointCloud& scan, const PointCloud& previous, const Eigen::Isometry3d& T_previous_scan) {
+  const std::vector<Eigen::Vector3d> reference = usable_points(previous);
+  const CloudAdaptor adaptor{reference};
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor, 3>;
+  Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  std::vector<double> distances;
+  for (const Eigen::Vector3d& p : voxel_downsample(usable_points(scan), 0.5)) {
+    const Eigen::Vector3d q = T_previous_scan * p;
+    unsigned int index = 0;
+    double d2 = 0.0;
+    tree.knnSearch(q.data(), 1, &index, &d2);
+    distances.push_back(std::sqrt(d2));
+  }
+  Residual r;
+  if (distances.empty()) return r;
+  r.within_10cm_percent = 100.0 * static_cast<double>(std::count_if(distances.begin(), distances.end(), [](double d) { return d < 0.1; })) /
+                          static_cast<double>(distances.size());
+  std::nth_element(distances.begin(), distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2), distances.end());
+  r.median_m = distances[distances.size() / 2];
+  return r;
+}
+
 int run_kitti() {
   std::vector<PointCloud> scans;
   for (int i = 0; i < 6; ++i) {
@@ -100,6 +148,11 @@ int run_kitti() {
     const Eigen::Isometry3d motion = i == 0 ? Eigen::Isometry3d::Identity() : pipeline.poses()[i - 1].inverse() * step.T_map_sensor;
     std::printf("kitti %06zu: motion %.3f m, %.3f deg\n", i, motion.translation().norm(), angle_deg(motion));
     print_step("  ", step);
+    if (i == 0) continue;
+    const Residual moved = residual(scans[i], scans[i - 1], motion);
+    const Residual still = residual(scans[i], scans[i - 1], Eigen::Isometry3d::Identity());
+    std::printf("  residual to the previous scan's points: median %.1f cm, within 10 cm %.1f %% (no motion: %.1f cm, %.1f %%)\n",
+                100.0 * moved.median_m, moved.within_10cm_percent, 100.0 * still.median_m, still.within_10cm_percent);
   }
   return 0;
 }

@@ -63,6 +63,11 @@ class VoxelMap {
   void remove_far_from(const Eigen::Vector3d& center, double radius_m);
   /// Recomputes the plane and descriptor of every dirty voxel.
   void update_geometry(const VoxelGeometrySettings& settings);
+  /// Puts back one voxel as it was saved: its points (in order), and its geometry computed from the
+  /// first @p fitted_points of them, as update_geometry() did when they were all it had. Replaces a
+  /// voxel already there. @throws InvalidArgument for no or too many points, fitted_points beyond
+  /// them, or a point that is not finite.
+  void restore_voxel(std::span<const Eigen::Vector3d> points, std::size_t fitted_points, const VoxelGeometrySettings& settings);
   void clear() noexcept { voxels_.clear(); }
 
   [[nodiscard]] VoxelKey key_of(const Eigen::Vector3d& point) const noexcept;

@@ -1,7 +1,7 @@
 // Saving and restoring an odometry run, so that a long sequence can be stopped and resumed.
 // Format (little endian): "planemap-odometry-state\n", version u32, the configuration fingerprint
 // (6 f64), model-error sse f64 and samples u64, poses (u64 count, 12 f64 each: row-major 3x4),
-// local map (u64 voxels; per voxel u32 count, 3 f64 per point), global map (u64 cells; per cell u64
+// local map (u64 voxels; per voxel u32 count, u32 points its geometry was fitted to, 3 f64 per point), global map (u64 cells; per cell u64
 // key, 3 f64 sum, u32 count), then "end\n".
 #include <array>
 #include <cstring>
@@ -18,7 +18,7 @@ namespace planemap {
 namespace {
 
 constexpr char kMagic[] = "planemap-odometry-state\n";
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 constexpr char kEnd[] = "end\n";
 
 template <typename T>
@@ -87,6 +87,7 @@ void OdometryPipeline::save_state(const std::filesystem::path& file) const {
     put(out, static_cast<std::uint64_t>(map_.num_voxels()));
     map_.for_each([&out](const VoxelKey&, const Voxel& voxel) {
       put(out, static_cast<std::uint32_t>(voxel.points.size()));
+      put(out, voxel.fitted_points);
       for (const Eigen::Vector3d& p : voxel.points) put_vector(out, p);
     });
     put(out, static_cast<std::uint64_t>(global_map_.size()));
@@ -129,11 +130,17 @@ void OdometryPipeline::load_state(const std::filesystem::path& file) {
   std::vector<Eigen::Vector3d> points;
   for (std::uint64_t v = 0; v < voxels; ++v) {
     points.resize(reader.get<std::uint32_t>("local map"));
-    if (points.size() > static_cast<std::size_t>(config_.max_points_per_voxel)) throw InputError(file, "a voxel holds too many points");
+    const auto fitted = reader.get<std::uint32_t>("local map");
+    if (points.empty() || points.size() > static_cast<std::size_t>(config_.max_points_per_voxel) || fitted > points.size()) {
+      throw InputError(file, "a voxel of the local map has an impossible number of points");
+    }
     for (Eigen::Vector3d& p : points) p = reader.get_vector("local map");
-    map.add_points(points);
+    try {
+      map.restore_voxel(points, fitted, config_.geometry);
+    } catch (const InvalidArgument& e) {
+      throw InputError(file, e.what());
+    }
   }
-  map.update_geometry(config_.geometry);
   std::unordered_map<std::uint64_t, GlobalCell> global;
   const std::uint64_t cells = reader.get_count("global map", 1'000'000'000);
   for (std::uint64_t c = 0; c < cells; ++c) {

@@ -122,30 +122,57 @@ void VoxelMap::remove_far_from(const Eigen::Vector3d& center, double radius_m) {
   });
 }
 
-void VoxelMap::update_geometry(const VoxelGeometrySettings& settings) {
+namespace {
+
+void check_geometry_settings(const VoxelGeometrySettings& settings) {
   if (settings.min_points < 3 || !(settings.max_plane_rms_m > 0.0) || settings.histogram_bins < 1 || settings.normal_neighbors < 3) {
     throw InvalidArgument("VoxelGeometrySettings: min_points >= 3, max_plane_rms_m > 0, histogram_bins >= 1 and normal_neighbors >= 3");
   }
-  // Each changed voxel once: its plane and planarity (eqs. 2-3), then the descriptor if not planar.
+}
+
+// The plane and planarity of the voxel's first @p count points (eqs. 2-3), then the descriptor if
+// it is not planar.
+void compute_geometry(Voxel& voxel, std::size_t count, const VoxelGeometrySettings& settings) {
+  voxel.dirty = false;
+  voxel.fitted_points = static_cast<std::uint32_t>(count);
+  voxel.has_plane = count >= static_cast<std::size_t>(settings.min_points);
+  voxel.planar = false;
+  voxel.descriptor.clear();
+  if (!voxel.has_plane) return;
+  const std::vector<Eigen::Vector3d> points(voxel.points.begin(), voxel.points.begin() + static_cast<std::ptrdiff_t>(count));
+  fit_plane(points, voxel.centroid, voxel.normal, voxel.plane_rms_m);
+  voxel.planar = voxel.plane_rms_m < settings.max_plane_rms_m;
+  if (!voxel.planar) voxel.descriptor = normal_dot_histogram(local_normals(points, settings.normal_neighbors), settings.histogram_bins);
+}
+
+}  // namespace
+
+void VoxelMap::update_geometry(const VoxelGeometrySettings& settings) {
+  check_geometry_settings(settings);
+  // Each dirty voxel once, over all its points.
   std::sort(dirty_.begin(), dirty_.end());
   dirty_.erase(std::unique(dirty_.begin(), dirty_.end()), dirty_.end());
   for (const std::uint64_t code : dirty_) {
     const auto it = voxels_.find(code);
-    if (it == voxels_.end()) continue;
-    Voxel& voxel = it->second;
-    voxel.dirty = false;
-    voxel.fitted_points = static_cast<std::uint32_t>(voxel.points.size());
-    voxel.has_plane = voxel.points.size() >= static_cast<std::size_t>(settings.min_points);
-    voxel.descriptor.clear();
-    if (!voxel.has_plane) {
-      voxel.planar = false;
-      continue;
-    }
-    fit_plane(voxel.points, voxel.centroid, voxel.normal, voxel.plane_rms_m);
-    voxel.planar = voxel.plane_rms_m < settings.max_plane_rms_m;
-    if (!voxel.planar) voxel.descriptor = normal_dot_histogram(local_normals(voxel.points, settings.normal_neighbors), settings.histogram_bins);
+    if (it != voxels_.end()) compute_geometry(it->second, it->second.points.size(), settings);
   }
   dirty_.clear();
+}
+
+void VoxelMap::restore_voxel(std::span<const Eigen::Vector3d> points, std::size_t fitted_points, const VoxelGeometrySettings& settings) {
+  check_geometry_settings(settings);
+  if (points.empty() || points.size() > static_cast<std::size_t>(max_points_) || fitted_points > points.size()) {
+    throw InvalidArgument("VoxelMap::restore_voxel: 1 to max_points_per_voxel points, fitted_points <= their number");
+  }
+  std::uint64_t code = 0;
+  if (!std::all_of(points.begin(), points.end(), [](const Eigen::Vector3d& p) { return p.allFinite(); }) ||
+      !cell_code(points.front(), 1.0 / voxel_size_, code)) {
+    throw InvalidArgument("VoxelMap::restore_voxel: a point is not finite or beyond the key range");
+  }
+  Voxel& voxel = voxels_[code];
+  voxel = Voxel{};
+  voxel.points.assign(points.begin(), points.end());
+  compute_geometry(voxel, fitted_points, settings);
 }
 
 std::vector<Eigen::Vector3d> voxel_downsample(std::span<const Eigen::Vector3d> points, double cell_m) {

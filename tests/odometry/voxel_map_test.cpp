@@ -92,3 +92,32 @@ TEST(VoxelDownsample, KeepsTheFirstPointOfEachCell) {
 
 }  // namespace
 }  // namespace planemap
+
+namespace planemap {
+namespace {
+
+TEST(VoxelMap, RestoredVoxelsKeepTheGeometryOfTheirFittedPoints) {
+  // 5 floor points, fitted; then 3 off-plane points that do not double the count: no refit.
+  std::vector<Eigen::Vector3d> points{{0.1, 0.1, 0.5}, {0.9, 0.1, 0.5}, {0.1, 0.9, 0.5}, {0.9, 0.9, 0.5}, {0.5, 0.5, 0.5}};
+  VoxelMap map(1.0, 20);
+  map.add_points(points);
+  map.update_geometry({});
+  const std::vector<Eigen::Vector3d> more{{0.5, 0.2, 0.9}, {0.2, 0.5, 0.1}, {0.7, 0.7, 0.95}};
+  map.add_points(more);
+  map.update_geometry({});
+  const Voxel& live = *map.find(VoxelKey(0, 0, 0));
+  EXPECT_EQ(live.points.size(), 8U);
+  EXPECT_EQ(live.fitted_points, 5U);
+  EXPECT_TRUE(live.planar);
+  VoxelMap restored(1.0, 20);
+  restored.restore_voxel(live.points, live.fitted_points, {});
+  const Voxel& back = *restored.find(VoxelKey(0, 0, 0));
+  EXPECT_EQ(back.points, live.points);
+  EXPECT_EQ(back.planar, live.planar);
+  EXPECT_TRUE(back.centroid.isApprox(live.centroid));
+  EXPECT_THROW(restored.restore_voxel(live.points, 9, {}), InvalidArgument);
+  EXPECT_THROW(restored.restore_voxel({}, 0, {}), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace planemap
