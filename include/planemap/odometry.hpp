@@ -125,8 +125,11 @@ class OdometryPipeline {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     std::uint32_t count = 0;
   };
-  [[nodiscard]] double correspondence_bound() const noexcept;
-  void adapt_bound(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& estimated);
+  [[nodiscard]] double adaptive_sigma() const noexcept;
+  void adapt_sigma(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& estimated);
+  [[nodiscard]] Eigen::Isometry3d predict(const std::optional<Eigen::Isometry3d>& T_map_sensor_guess) const;
+  void refine(std::span<const Eigen::Vector3d> source, Eigen::Isometry3d& T_map_sensor, OdometryStep& step);
+  void update_map(std::span<const Eigen::Vector3d> frame, const Eigen::Isometry3d& T_map_sensor, OdometryStep& step);
   bool apply_descriptor_correction(std::span<const Eigen::Vector3d> frame, std::span<const Eigen::Vector3d> source_points,
                                    Eigen::Isometry3d& T_map_sensor, OdometryStep& step);
   void add_to_global_map(std::span<const Eigen::Vector3d> points_map);

@@ -87,12 +87,12 @@ OdometryPipeline::OdometryPipeline(const OdometryConfig& config)
   validate(config_);
 }
 
-double OdometryPipeline::correspondence_bound() const noexcept {
+double OdometryPipeline::adaptive_sigma() const noexcept {
   if (model_error_samples_ == 0) return config_.initial_threshold_m;
   return std::sqrt(model_error_sse_ / static_cast<double>(model_error_samples_));
 }
 
-void OdometryPipeline::adapt_bound(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& estimated) {
+void OdometryPipeline::adapt_sigma(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& estimated) {
   const double error = model_error(predicted, estimated, config_.max_range_m);
   if (error <= config_.min_motion_m) return;
   model_error_sse_ += error * error;
@@ -147,11 +147,46 @@ OdometryStep OdometryPipeline::register_scan(const PointCloud& scan, const std::
   return register_points(points, T_map_sensor_guess);
 }
 
+Eigen::Isometry3d OdometryPipeline::predict(const std::optional<Eigen::Isometry3d>& T_map_sensor_guess) const {
+  // The caller's guess, or constant velocity from the last two poses; the first scan defines the
+  // map frame.
+  const std::size_t n = poses_.size();
+  if (n > 0 && T_map_sensor_guess) return *T_map_sensor_guess;
+  if (n >= 2) return orthonormalized(poses_[n - 1] * (poses_[n - 2].inverse() * poses_[n - 1]));
+  return n == 1 ? poses_[0] : Eigen::Isometry3d::Identity();
+}
+
+void OdometryPipeline::refine(std::span<const Eigen::Vector3d> source, Eigen::Isometry3d& T_map_sensor, OdometryStep& step) {
+  // ICP against the map within the adaptive bound (KISS-ICP: 3 sigma, kernel sigma / 3), then the
+  // bound learns from how far the prediction was off.
+  const Clock::time_point start = Clock::now();
+  const double sigma = adaptive_sigma();
+  IcpSettings icp = config_.icp;
+  icp.max_correspondence_m = 3.0 * sigma;
+  icp.kernel_scale_m = sigma / 3.0;
+  step.correspondence_bound_m = icp.max_correspondence_m;
+  step.icp = align_to_voxel_map(source, map_, T_map_sensor, icp);
+  T_map_sensor = orthonormalized(step.icp.T_target_source);
+  adapt_sigma(step.T_map_sensor_predicted, T_map_sensor);
+  step.timings.icp_ms = ms_since(start);
+}
+
+void OdometryPipeline::update_map(std::span<const Eigen::Vector3d> frame, const Eigen::Isometry3d& T_map_sensor, OdometryStep& step) {
+  // Eq. 7: the frame, moved into the map frame, joins the map; far voxels are forgotten.
+  const Clock::time_point start = Clock::now();
+  const std::vector<Eigen::Vector3d> frame_map = transformed(T_map_sensor, frame);
+  map_.add_points(frame_map);
+  map_.remove_far_from(T_map_sensor.translation(), config_.local_map_radius_m);
+  map_.update_geometry(config_.geometry);
+  add_to_global_map(frame_map);
+  step.timings.map_update_ms = ms_since(start);
+}
+
 OdometryStep OdometryPipeline::register_points(std::span<const Eigen::Vector3d> points_sensor,
                                                const std::optional<Eigen::Isometry3d>& T_map_sensor_guess) {
   OdometryStep step;
   // Preprocessing: range crop, the frame that joins the map, the coarser ICP source.
-  Clock::time_point start = Clock::now();
+  const Clock::time_point start = Clock::now();
   const std::vector<Eigen::Vector3d> cropped = crop_to_range(points_sensor, config_);
   if (cropped.empty()) {
     throw InputError("scan " + std::to_string(poses_.size()) + ": no finite point between " + std::to_string(config_.min_range_m) +
@@ -161,36 +196,14 @@ OdometryStep OdometryPipeline::register_points(std::span<const Eigen::Vector3d> 
   const std::vector<Eigen::Vector3d> source = voxel_downsample(frame, config_.source_cell_ratio * config_.voxel_size_m);
   step.num_points_used = source.size();
   step.timings.preprocess_ms = ms_since(start);
-  // Prediction: the caller's guess, or constant velocity from the last two poses (the first scan
-  // defines the map frame).
-  const std::size_t n = poses_.size();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  if (n > 0 && T_map_sensor_guess) T = *T_map_sensor_guess;
-  else if (n >= 2) T = orthonormalized(poses_[n - 1] * (poses_[n - 2].inverse() * poses_[n - 1]));
-  else if (n == 1) T = poses_[0];
+  // Propagation and correction (the paper's two stages), then the ICP refinement and the map.
+  Eigen::Isometry3d T = predict(T_map_sensor_guess);
   step.T_map_sensor_predicted = T;
-  if (n > 0) {
+  if (!poses_.empty()) {
     if (config_.use_descriptors) step.descriptor_correction_applied = apply_descriptor_correction(frame, source, T, step);
-    // Refinement: ICP against the map, within the adaptive bound (3 sigma, kernel sigma / 3).
-    start = Clock::now();
-    const double sigma = correspondence_bound();
-    step.correspondence_bound_m = 3.0 * sigma;
-    IcpSettings icp = config_.icp;
-    icp.max_correspondence_m = 3.0 * sigma;
-    icp.kernel_scale_m = sigma / 3.0;
-    step.icp = align_to_voxel_map(source, map_, T, icp);
-    T = orthonormalized(step.icp.T_target_source);
-    adapt_bound(step.T_map_sensor_predicted, T);
-    step.timings.icp_ms = ms_since(start);
+    refine(source, T, step);
   }
-  // Map update (eq. 7): the frame in the map frame joins the map; far voxels are forgotten.
-  start = Clock::now();
-  const std::vector<Eigen::Vector3d> frame_map = transformed(T, frame);
-  map_.add_points(frame_map);
-  map_.remove_far_from(T.translation(), config_.local_map_radius_m);
-  map_.update_geometry(config_.geometry);
-  add_to_global_map(frame_map);
-  step.timings.map_update_ms = ms_since(start);
+  update_map(frame, T, step);
   step.T_map_sensor = T;
   poses_.push_back(T);
   return step;
