@@ -181,6 +181,21 @@ expect 2 "odometry: --resume without --state" -- "$planemap" odometry "$work/dri
 expect 2 "odometry: no --poses-out" -- "$planemap" odometry "$work/drive/scan_000000.pcd"
 expect 3 "odometry: missing scan" -- "$planemap" odometry "$work/drive/scan_000000.pcd" "$work/missing_scan.pcd" --poses-out "$work/p.txt"
 check "odometry: message names the scan" grep -q "missing_scan.pcd" "$work/err"
+# Nothing lost: a 40-scan run killed with SIGKILL right after its first checkpoint resumes from it and
+# ends with the poses of an uninterrupted run.
+expect 0 "simulate a longer drive" -- "$planemap" --quiet simulate street --sensor velodyne --trajectory --num-scans 40 --step 1 \
+  --sensor-frame -o "$work/drive40"
+expect 0 "odometry: uninterrupted 40 scans" -- "$planemap" --quiet odometry "$work/drive40"/scan_*.pcd --poses-out "$work/kill/whole.txt"
+"$planemap" --quiet odometry "$work/drive40"/scan_*.pcd --poses-out "$work/kill/poses.txt" --state "$work/kill/state.bin" \
+  --checkpoint-every 1 2>/dev/null &
+victim=$!
+for _ in $(seq 1000); do [[ -s "$work/kill/state.bin" ]] && break; sleep 0.01; done
+kill -9 "$victim" 2>/dev/null
+wait "$victim" 2>/dev/null
+check "odometry: killed part-way (fewer than 40 poses saved)" test "$(wc -l <"$work/kill/poses.txt")" -lt 40
+expect 0 "odometry: resume after SIGKILL" -- "$planemap" --quiet odometry "$work/drive40"/scan_*.pcd --poses-out "$work/kill/poses.txt" \
+  --state "$work/kill/state.bin" --resume
+check "odometry: killed and resumed run ends with the uninterrupted poses" cmp -s "$work/kill/whole.txt" "$work/kill/poses.txt"
 printf 'odometry:\n  voxel_size: 0\n' >"$work/odo_bad.yaml"
 expect 2 "odometry: out-of-range config" -- "$planemap" --config "$work/odo_bad.yaml" odometry "$work/drive/scan_000000.pcd" --poses-out "$work/p.txt"
 check "odometry: message names the parameter" grep -q "voxel_size" "$work/err"
