@@ -3,7 +3,7 @@
 //
 //   build/ci/bench/planemap_navigable_bench --benchmark_min_time=2s     (Google Benchmark, medians)
 //   build/ci/bench/planemap_navigable_bench --accuracy                    (prints the accuracy table)
-//   build/ci/bench/planemap_navigable_bench --mesh-peer                   (obstacle mesh vs CGAL advancing front)
+//   build/ci/bench/planemap_navigable_bench --mesh-peer                   (obstacle mesh vs CGAL Delaunay and advancing front)
 
 #include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -15,6 +15,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <set>
+#include <sys/resource.h>
+#include <algorithm>
+#include <array>
 #include <string>
 
 #include "planemap/navigable_evaluation.hpp"
@@ -73,8 +77,25 @@ double meshed_fraction(const NavigableEvaluation& e) {
   return points == 0 ? 0.0 : near / static_cast<double>(points);
 }
 
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Triangles as sorted vertex triples, for comparing two meshes of the same points.
+std::set<std::array<std::int32_t, 3>> triangle_set(const TriangleMesh& mesh) {
+  std::set<std::array<std::int32_t, 3>> out;
+  for (auto t : mesh.triangles) {
+    std::sort(t.begin(), t.end());
+    out.insert(t);
+  }
+  return out;
+}
+
+// The pipeline's mesher (local Gabriel facets), the CGAL Delaunay one it replaced (same facets) and
+// CGAL's advancing front, all on the points of the non-planar obstacle leaves.
 void print_mesh_comparison() {
-  std::printf("%-7s %8s | %12s %10s | %12s %10s\n", "scene", "points", "ours ms", "within 2cm", "AFSR ms", "within 2cm");
+  std::printf("%-7s %8s %7s | %9s %9s | %9s %9s %8s | %9s %9s\n", "scene", "obstacle", "meshed", "ours ms", "within", "DT ms", "within",
+              "same", "AFSR ms", "within");
   for (const auto& [name, scene] : scenes()) {
     const Simulation sim = simulate_scene(scene);
     NavigableSpacePipeline pipeline(g_config);
@@ -82,12 +103,33 @@ void print_mesh_comparison() {
     const std::vector<PointCloud> clouds{sim.scans[0].cloud};
     const double ours_ms = update.result.document.timings_ms.at("mesh");
     const double ours = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
-    const auto start = std::chrono::steady_clock::now();
+    // The non-planar leaves' points: what the triangulation gets (the planar ones are patches).
+    std::vector<Eigen::Vector3d> meshed;
+    meshed.assign(update.result.obstacle_mesh.vertices.begin(),
+                  update.result.obstacle_mesh.vertices.begin() + static_cast<std::ptrdiff_t>(update.result.num_obstacle_points));
+    auto start = std::chrono::steady_clock::now();
+    const TriangleMesh local = gabriel_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
+    const double local_ms = ms_since(start);
+    start = std::chrono::steady_clock::now();
+    const TriangleMesh delaunay = delaunay_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
+    const double delaunay_ms = ms_since(start);
+    const auto a = triangle_set(local), b = triangle_set(delaunay);
+    std::size_t same = 0;
+    for (const auto& t : a) same += b.count(t);
+    NavigableSpaceResult with_dt = update.result;
+    with_dt.obstacle_mesh = delaunay;
+    const auto& m = update.result.obstacle_mesh;  // the patches follow the triangulated points
+    for (const auto& t : m.triangles)
+      if (t[0] >= static_cast<std::int32_t>(meshed.size())) with_dt.obstacle_mesh.triangles.push_back(t);
+    with_dt.obstacle_mesh.vertices = m.vertices;
+    const double dt = meshed_fraction(evaluate_navigable(with_dt, sim.truth, clouds));
+    start = std::chrono::steady_clock::now();
     update.result.obstacle_mesh = advancing_front(update.result.obstacle_points);
-    const double peer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double peer_ms = ms_since(start);
     const double peer = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
-    std::printf("%-7s %8zu | %12.1f %9.2f%% | %12.1f %9.2f%%\n", name.c_str(), update.result.obstacle_points.size(), ours_ms, 100 * ours, peer_ms,
-                100 * peer);
+    std::printf("%-7s %8zu %7zu | %9.1f %8.2f%% | %9.1f %8.2f%% %3zu/%zu/%zu | %9.1f %8.2f%%   (local alone %.1f ms)\n", name.c_str(),
+                update.result.obstacle_points.size(), meshed.size(), ours_ms, 100 * ours, delaunay_ms, 100 * dt, same, a.size(), b.size(),
+                peer_ms, 100 * peer, local_ms);
   }
 }
 
@@ -116,23 +158,39 @@ void print_accuracy() {
   }
 }
 
-// Planes, merging, polygons, mesh and grid on the map of one scan (what extract_navigable_space does).
-void BM_NavigableExtract(benchmark::State& state, const std::string& name) {
+// Planes, merging, polygons, mesh and grid on the map of one scan (what extract_navigable_space
+// does), in a workspace kept between iterations as NavigableSpacePipeline keeps it between scans;
+// with @p fresh, every iteration allocates its buffers anew (the first scan of a pipeline).
+void extract_repeatedly(benchmark::State& state, const std::string& name, bool fresh) {
   const Simulation sim = simulate_scene(scenes().at(name));
   NavigableSpacePipeline pipeline(g_config);
   (void)pipeline.update(sim.scans[0].cloud);
+  NavigableSpaceWorkspace workspace;
+  if (!fresh) (void)extract_navigable_space(pipeline.map(), pipeline.config(), workspace);  // the previous scan's
   std::map<std::string, double> stage_ms;
+  rusage before{};
+  getrusage(RUSAGE_SELF, &before);
   for (auto _ : state) {
-    const NavigableSpaceResult result = extract_navigable_space(pipeline.map(), pipeline.config());
+    const NavigableSpaceResult result = fresh ? extract_navigable_space(pipeline.map(), pipeline.config())
+                                              : extract_navigable_space(pipeline.map(), pipeline.config(), workspace);
     for (const auto& [stage, ms] : result.document.timings_ms) stage_ms[stage] += ms;
     benchmark::DoNotOptimize(result.spaces.data());
   }
   for (const auto& [stage, ms] : stage_ms) state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
   state.counters["points"] = static_cast<double>(sim.scans[0].cloud.size());
+  rusage after{};
+  getrusage(RUSAGE_SELF, &after);
+  state.counters["page_faults"] = static_cast<double>(after.ru_minflt - before.ru_minflt) / static_cast<double>(state.iterations());
+  state.counters["budget_ms"] = (stage_ms["leaves"] + stage_ms["merge"] + stage_ms["mesh"]) / static_cast<double>(state.iterations());
 }
+void BM_NavigableExtract(benchmark::State& state, const std::string& name) { extract_repeatedly(state, name, false); }
+void BM_NavigableExtractFresh(benchmark::State& state, const std::string& name) { extract_repeatedly(state, name, true); }
 BENCHMARK_CAPTURE(BM_NavigableExtract, mixed, std::string("mixed"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_NavigableExtract, room, std::string("room"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_NavigableExtract, street, std::string("street"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NavigableExtractFresh, mixed, std::string("mixed"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NavigableExtractFresh, room, std::string("room"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NavigableExtractFresh, street, std::string("street"))->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -4,7 +4,7 @@
 /// space" (Sections III-IV): per leaf a least-squares plane (eq. 2) and the MSE planarity test
 /// (eq. 3); adjacent planar leaves whose cut polygons meet on their shared boundary merge into
 /// navigable spaces (Algorithm 1, within the robot's slope and step limits); the points of every
-/// other leaf become one Delaunay obstacle mesh (eq. 1).
+/// other leaf become one obstacle mesh of their Delaunay (Gabriel) facets (eq. 1).
 ///
 /// The octree is the OccupancyMap's (one map for planar regions and navigable space): its cells
 /// are the finest leaves, and a leaf of level k is a cube of 2^k x 2^k x 2^k cells whose point
@@ -17,12 +17,14 @@
 /// measured against +z, and the traversability grid is the map's x-y plane.
 ///
 /// @par Threads
-/// extract_navigable_space() only reads the map; it may run concurrently with other readers.
+/// extract_navigable_space() only reads the map; it may run concurrently with other readers (each
+/// with its own NavigableSpaceWorkspace).
 /// NavigableSpacePipeline is not thread-safe: one per thread.
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -141,10 +143,29 @@ struct NavigableSpaceResult {
   std::size_t num_obstacle_patches = 0;  ///< Planar obstacle leaves (walls, steep faces) meshed by their cut polygon.
 };
 
+/// The buffers of one extraction (cells in octree order, leaves, the mesh's neighbourhoods), kept
+/// between calls: an extraction that reuses them touches memory the previous one faulted in,
+/// instead of allocating every buffer anew. Not thread-safe: one per thread.
+class NavigableSpaceWorkspace {
+ public:
+  struct Buffers;  // defined by the navigable layer
+  NavigableSpaceWorkspace();
+  ~NavigableSpaceWorkspace();
+  NavigableSpaceWorkspace(NavigableSpaceWorkspace&&) noexcept;
+  NavigableSpaceWorkspace& operator=(NavigableSpaceWorkspace&&) noexcept;
+  [[nodiscard]] Buffers& buffers() noexcept { return *buffers_; }
+
+ private:
+  std::unique_ptr<Buffers> buffers_;
+};
+
 /// Runs Sections III-IV on the current map: leaves, planes, merging, spaces, obstacle mesh, grid.
 /// Timings per stage (leaves, merge, polygons, mesh, grid, total) go to document.timings_ms.
 /// @throws InvalidArgument when @p config is invalid or its map resolution differs from the map's.
 [[nodiscard]] NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const NavigableSpaceConfig& config);
+/// The same, in the buffers of @p workspace (what NavigableSpacePipeline does between scans).
+[[nodiscard]] NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const NavigableSpaceConfig& config,
+                                                           NavigableSpaceWorkspace& workspace);
 
 /// The cut polygon of the plane normal . x = offset with the axis-aligned cube [lo, lo + edge]^3:
 /// 3 to 6 corners, CCW seen from the normal; empty when the plane misses the cube (or only
@@ -167,6 +188,16 @@ struct NavigableSpaceResult {
 /// @p min_angle_deg. Vertices are the input points (unused ones included, in input order).
 /// @throws InvalidArgument for non-finite points or a bound that is not > 0.
 [[nodiscard]] TriangleMesh delaunay_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg);
+
+/// The facets delaunay_surface_mesh() keeps, found without the global triangulation: every triangle
+/// of input points with edges of at most @p max_edge and angles of at least @p min_angle_deg whose
+/// open diametral ball holds no other input point (a Gabriel triangle is a Delaunay facet), each
+/// once, with its vertex indices in increasing order. The same triangles as delaunay_surface_mesh()
+/// for points in general position (no 4 co-circular points on a kept triangle's ball; there both
+/// diagonals' triangles are Gabriel); equal points count once (the lowest index). Vertices are
+/// the input points. This is the obstacle mesh of extract_navigable_space().
+/// @throws InvalidArgument for non-finite points or a bound that is not > 0.
+[[nodiscard]] TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg);
 
 /// Writes a binary little-endian PLY mesh (double vertices, int faces) atomically. @throws OutputError.
 void write_mesh_ply(const std::filesystem::path& file, const TriangleMesh& mesh);
@@ -205,6 +236,7 @@ class NavigableSpacePipeline {
  private:
   NavigableSpaceConfig config_;
   OccupancyMap map_;
+  NavigableSpaceWorkspace workspace_;  // reused by every update's extraction
 };
 
 }  // namespace planemap

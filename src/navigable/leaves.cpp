@@ -14,20 +14,6 @@ namespace planemap::navigable_detail {
 namespace {
 
 
-// Cells ordered by top-level cube, then by the Morton code of their position inside it, so that the
-// cells of every octree node at every level are one contiguous run.
-struct CellOrder {
-  Eigen::Vector3i top;
-  std::uint32_t morton = 0;
-  std::uint32_t index = 0;
-  bool operator<(const CellOrder& o) const noexcept {
-    if (top.x() != o.top.x()) return top.x() < o.top.x();
-    if (top.y() != o.top.y()) return top.y() < o.top.y();
-    if (top.z() != o.top.z()) return top.z() < o.top.z();
-    return morton < o.morton;
-  }
-};
-
 std::uint32_t morton_below(const Eigen::Vector3i& key, int levels) {
   std::uint32_t code = 0;
   for (int b = levels - 1; b >= 0; --b) {
@@ -39,7 +25,7 @@ std::uint32_t morton_below(const Eigen::Vector3i& key, int levels) {
 struct Builder {
   const NavigableSpaceConfig& config;
   Leaves& out;
-  std::vector<std::uint32_t> morton;  // per cell, in cell order
+  const std::vector<std::uint32_t>& morton;  // per cell, in cell order
 
   // Eq. 2 by total least squares on the sums of the node's cells (exact: every point counts), then
   // eq. 3: the MSE of the plane is the smallest eigenvalue of the points' covariance.
@@ -106,14 +92,9 @@ struct Builder {
   }
 };
 
-}  // namespace
-
-Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config) {
-  Leaves out;
-  out.resolution = map.resolution();
-  out.top_level = config.leaf_levels;
-  // 1. The occupied cells and their point statistics.
-  std::vector<Cell> cells;
+// The occupied cells of the map with their point statistics, in the map's order.
+void gather_cells(const OccupancyMap& map, std::vector<Cell>& cells) {
+  cells.clear();
   cells.reserve(map.num_surfaces());
   map.for_each_occupied_statistics([&](const NodeStatistics& s) {
     if (s.key.cwiseAbs().maxCoeff() >= kKeyLimit) {
@@ -122,24 +103,46 @@ Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config)
     }
     cells.push_back(Cell{s.key, s.point_count, s.mean, s.covariance, s.view_sum});
   });
-  if (cells.empty()) return out;
-  // 2. Octree order.
-  const int levels = config.leaf_levels;
-  std::vector<CellOrder> order(cells.size());
+}
+
+// The cells into octree order (out.cells) with their Morton codes below the top level.
+void sort_cells(int levels, LeafScratch& scratch, Leaves& out) {
+  const std::vector<Cell>& cells = scratch.gathered;
+  scratch.order.resize(cells.size());
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const Eigen::Vector3i& k = cells[i].key;
-    order[i] = CellOrder{Eigen::Vector3i(k.x() >> levels, k.y() >> levels, k.z() >> levels), morton_below(k, levels),
-                         static_cast<std::uint32_t>(i)};
+    scratch.order[i] = CellOrder{Eigen::Vector3i(k.x() >> levels, k.y() >> levels, k.z() >> levels), morton_below(k, levels),
+                                 static_cast<std::uint32_t>(i)};
   }
-  std::sort(order.begin(), order.end());
-  Builder builder{config, out, {}};
+  std::sort(scratch.order.begin(), scratch.order.end());
   out.cells.reserve(cells.size());
-  builder.morton.reserve(cells.size());
-  for (const CellOrder& o : order) {
+  scratch.morton.clear();
+  scratch.morton.reserve(cells.size());
+  for (const CellOrder& o : scratch.order) {
     out.cells.push_back(cells[o.index]);
-    builder.morton.push_back(o.morton);
+    scratch.morton.push_back(o.morton);
   }
+}
+
+}  // namespace
+
+void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, Leaves& out, LeafScratch& scratch) {
+  // 1. Empty the buffers (their memory stays) and gather the occupied cells.
+  out.cells.clear();
+  out.cell_begin.clear();
+  out.cell_end.clear();
+  out.leaves.clear();
+  out.covariance.clear();
+  out.resolution = map.resolution();
+  out.top_level = config.leaf_levels;
+  gather_cells(map, scratch.gathered);
+  if (scratch.gathered.empty()) return;
+  // 2. Octree order.
+  const int levels = config.leaf_levels;
+  sort_cells(levels, scratch, out);
   // 3. Top-down: each top cube, split where it is not planar.
+  Builder builder{config, out, scratch.morton};
+  const std::vector<CellOrder>& order = scratch.order;
   std::uint32_t begin = 0;
   while (begin < order.size()) {
     std::uint32_t end = begin;
@@ -153,7 +156,6 @@ Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config)
   for (NavigableLeaf& leaf : out.leaves) {
     if (leaf.planar && leaf.normal.z() < min_up) leaf.cls = LeafClass::kObstacle;
   }
-  return out;
 }
 
 LeafIndex::LeafIndex(const Leaves& leaves) : by_level_(static_cast<std::size_t>(leaves.top_level + 1)) {

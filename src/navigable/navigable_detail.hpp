@@ -37,10 +37,45 @@ struct Leaves {
   }
 };
 
-/// Builds the leaves top-down (eqs. 2-3 per node) and classifies planar / sparse / non-planar.
-/// Navigability (slope) is set here; merging and spaces are not.
+/// A cell's place in octree order: its top-level cube, then the Morton code inside it.
+struct CellOrder {
+  Eigen::Vector3i top;
+  std::uint32_t morton = 0;
+  std::uint32_t index = 0;
+  bool operator<(const CellOrder& o) const noexcept {
+    if (top.x() != o.top.x()) return top.x() < o.top.x();
+    if (top.y() != o.top.y()) return top.y() < o.top.y();
+    if (top.z() != o.top.z()) return top.z() < o.top.z();
+    return morton < o.morton;
+  }
+};
+
+/// The buffers build_leaves() fills on the way (kept between extractions).
+struct LeafScratch {
+  std::vector<Cell> gathered;        // the map's cells in its order
+  std::vector<CellOrder> order;
+  std::vector<std::uint32_t> morton;  // per cell, in octree order
+};
+
+/// Builds the leaves top-down (eqs. 2-3 per node) into @p out (its buffers cleared, not freed) and
+/// classifies planar / sparse / non-planar. Navigability (slope) is set here; merging and spaces are not.
 /// @throws InvalidArgument when a cell key is beyond +-2^20 (the lookup's packing).
-[[nodiscard]] Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config);
+void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, Leaves& out, LeafScratch& scratch);
+
+/// The buffers of gabriel_surface_mesh(): points by grid cell and each point's neighbours.
+struct MeshScratch {
+  std::vector<Eigen::Vector3d> points;                         // centred
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> by_cell;  // (grid key, point), sorted
+  std::vector<char> duplicate;                                 // equals a point of lower index
+  std::vector<std::uint32_t> begin;                            // CSR: neighbours of i are [begin[i], begin[i + 1])
+  std::vector<std::uint32_t> neighbours;
+};
+
+/// gabriel_surface_mesh() in the buffers of @p scratch.
+[[nodiscard]] TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg,
+                                                MeshScratch& scratch);
+/// @throws InvalidArgument for non-finite points, max_edge not > 0 or min_angle_deg outside [0, 60).
+void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg);
 
 /// Keys with |k| < 2^20 per axis, packed into 63 bits (hash keys).
 inline constexpr int kKeyBits = 21;
@@ -96,3 +131,14 @@ class ObstacleColumns {
 }
 
 }  // namespace planemap::navigable_detail
+
+namespace planemap {
+
+/// What NavigableSpaceWorkspace keeps.
+struct NavigableSpaceWorkspace::Buffers {
+  navigable_detail::Leaves leaves;
+  navigable_detail::LeafScratch leaf_scratch;
+  navigable_detail::MeshScratch mesh_scratch;
+};
+
+}  // namespace planemap

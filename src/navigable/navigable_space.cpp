@@ -114,8 +114,10 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> cells_box(const Leaves& leaves, std:
 
 // Eq. 1 where it is needed: planar obstacle leaves (walls, steep faces, ceilings) are meshed by their
 // plane's cut polygon, clipped to their cells grown by one (a Delaunay triangulation of coplanar points is
-// degenerate and slow); the points of the others (one mean per cell, noise averaged) are triangulated.
-TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& config, NavigableSpaceResult& result) {
+// degenerate and slow); the points of the others (one mean per cell, noise averaged) are meshed by
+// their Gabriel facets (the Delaunay facets delaunay_surface_mesh() keeps, found locally).
+TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
+                           NavigableSpaceResult& result) {
   std::vector<Eigen::Vector3d> points;
   TriangleMesh patches;
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
@@ -141,7 +143,7 @@ TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& con
     for (std::int32_t k = 1; k + 1 < static_cast<std::int32_t>(cut.size()); ++k) patches.triangles.push_back({first, first + k, first + k + 1});
   }
   result.num_obstacle_points = points.size();
-  TriangleMesh mesh = delaunay_surface_mesh(points, config.mesh_max_edge, config.mesh_min_angle_deg);
+  TriangleMesh mesh = navigable_detail::gabriel_surface_mesh(points, config.mesh_max_edge, config.mesh_min_angle_deg, scratch);
   const auto offset = static_cast<std::int32_t>(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), patches.vertices.begin(), patches.vertices.end());
   for (const auto& t : patches.triangles) mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
@@ -233,7 +235,17 @@ Polygon3d clip_to_box(const Polygon3d& polygon, const Eigen::Vector3d& lo, const
   return current;
 }
 
+NavigableSpaceWorkspace::NavigableSpaceWorkspace() : buffers_(std::make_unique<Buffers>()) {}
+NavigableSpaceWorkspace::~NavigableSpaceWorkspace() = default;
+NavigableSpaceWorkspace::NavigableSpaceWorkspace(NavigableSpaceWorkspace&&) noexcept = default;
+NavigableSpaceWorkspace& NavigableSpaceWorkspace::operator=(NavigableSpaceWorkspace&&) noexcept = default;
+
 NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const NavigableSpaceConfig& config) {
+  NavigableSpaceWorkspace workspace;
+  return extract_navigable_space(map, config, workspace);
+}
+
+NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const NavigableSpaceConfig& config, NavigableSpaceWorkspace& workspace) {
   config.validate();
   if (std::abs(map.resolution() - config.map.resolution) > 1e-12 * config.map.resolution) {
     throw InvalidArgument("navigable space: config.map.resolution " + std::to_string(config.map.resolution) + " m differs from the map's " +
@@ -244,7 +256,9 @@ NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const Navi
   const auto start = Clock::now();
   // 1-2. Octree leaves with their least-squares planes and the MSE planarity test (eqs. 2-3).
   auto stage = Clock::now();
-  Leaves leaves = navigable_detail::build_leaves(map, config);
+  NavigableSpaceWorkspace::Buffers& buffers = workspace.buffers();
+  Leaves& leaves = buffers.leaves;
+  navigable_detail::build_leaves(map, config, leaves, buffers.leaf_scratch);
   timings["leaves"] = ms_since(stage);
   // 3. Algorithm 1: merge touching planar leaves into navigable spaces.
   stage = Clock::now();
@@ -259,13 +273,13 @@ NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const Navi
   timings["polygons"] = ms_since(stage);
   // 4. Eq. 1: the obstacle mesh over the points of every other leaf.
   stage = Clock::now();
-  result.obstacle_mesh = obstacle_mesh(leaves, config, result);
+  result.obstacle_mesh = obstacle_mesh(leaves, config, buffers.mesh_scratch, result);
   timings["mesh"] = ms_since(stage);
   // 5. The 2D traversability grid.
   stage = Clock::now();
   result.grid = navigable_detail::build_grid(leaves, result.spaces, config);
   timings["grid"] = ms_since(stage);
-  result.leaves = std::move(leaves.leaves);
+  result.leaves = leaves.leaves;  // a copy: the workspace keeps its buffer
   timings["total"] = ms_since(start);
   return result;
 }
@@ -304,7 +318,7 @@ NavigableSpaceUpdate NavigableSpacePipeline::update(const PointCloud& cloud, con
   const double map_ms = ms_since(start);
 
   NavigableSpaceUpdate update;
-  update.result = extract_navigable_space(map_, config_);
+  update.result = extract_navigable_space(map_, config_, workspace_);
   update.result.document.timings_ms["map"] = map_ms;
   update.labels = navigable_labels(update.result, map_, cloud, T_map_cloud);
   update.result.document.timings_ms["total"] = ms_since(start);

@@ -1,6 +1,7 @@
 // The obstacle mesh (Section III, eq. 1): the 3D Delaunay triangulation of the obstacle points
 // (CGAL), of which the facets that look like the surface are kept. The only CGAL translation unit
-// of the navigable layer.
+// of the navigable layer; the pipeline meshes with gabriel_surface_mesh() (the same facets, found
+// locally), this is the reference it is tested and benchmarked against.
 
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -11,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "planemap/error.hpp"
+#include "navigable/navigable_detail.hpp"
 #include "planemap/navigable_space.hpp"
 
 namespace planemap {
@@ -34,21 +35,13 @@ double min_angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
 }  // namespace
 
 TriangleMesh delaunay_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle) {
-  if (!(max_edge > 0.0) || !std::isfinite(max_edge)) {
-    throw InvalidArgument("obstacle mesh: max_edge must be > 0 m, got " + std::to_string(max_edge));
-  }
-  if (!(min_angle >= 0.0) || min_angle >= 60.0) {
-    throw InvalidArgument("obstacle mesh: min_angle_deg must be in [0, 60), got " + std::to_string(min_angle));
-  }
+  navigable_detail::check_mesh_arguments(points, max_edge, min_angle);
   TriangleMesh mesh;
   mesh.vertices = points;
   if (points.size() < 3) return mesh;
   // Centred coordinates: map-frame points may be kilometres from the origin.
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].allFinite()) throw InvalidArgument("obstacle mesh: point " + std::to_string(i) + " is not finite");
-    centre += points[i];
-  }
+  for (const Eigen::Vector3d& p : points) centre += p;
   centre /= static_cast<double>(points.size());
   std::vector<std::pair<Delaunay::Point, std::int32_t>> input;
   input.reserve(points.size());

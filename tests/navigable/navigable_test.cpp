@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -158,6 +160,67 @@ TEST(DelaunaySurfaceMesh, DegenerateAndBadInput) {
                InvalidArgument);
   EXPECT_THROW((void)delaunay_surface_mesh(line, 0.0, 3.0), InvalidArgument);
   EXPECT_THROW((void)delaunay_surface_mesh(line, 0.1, 60.0), InvalidArgument);
+}
+
+// Triangles as sorted vertex triples.
+std::set<std::array<std::int32_t, 3>> triangle_set(const TriangleMesh& mesh) {
+  std::set<std::array<std::int32_t, 3>> out;
+  for (auto t : mesh.triangles) {
+    std::sort(t.begin(), t.end());
+    out.insert(t);
+  }
+  return out;
+}
+
+// Noisy samples of a wavy surface, a blob (a bush: points in a volume) and far sparse points.
+std::vector<Eigen::Vector3d> mixed_samples() {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 600; ++i) {
+    const double x = 0.8 * u(rng), y = 0.8 * u(rng);
+    points.emplace_back(x, y, 0.05 * std::sin(6.0 * x) + noise(rng));
+  }
+  for (int i = 0; i < 300; ++i) points.emplace_back(1.5 + 0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng));
+  for (int i = 0; i < 100; ++i) points.emplace_back(3.0 + 0.07 * i, 0.5 * u(rng), 0.02 * u(rng));  // a sparse scan line
+  return points;
+}
+
+TEST(GabrielSurfaceMesh, FindsTheFacetsOfTheDelaunayMesher) {
+  const std::vector<Eigen::Vector3d> points = mixed_samples();
+  for (const double min_angle : {0.0, 3.0, 20.0}) {
+    const TriangleMesh local = gabriel_surface_mesh(points, 0.09, min_angle);
+    const TriangleMesh delaunay = delaunay_surface_mesh(points, 0.09, min_angle);
+    ASSERT_EQ(local.vertices.size(), points.size());
+    EXPECT_GT(local.triangles.size(), 500U);
+    EXPECT_EQ(local.triangles.size(), triangle_set(local).size()) << "each triangle once";
+    EXPECT_EQ(triangle_set(local), triangle_set(delaunay)) << "min angle " << min_angle;
+    for (const auto& t : local.triangles) EXPECT_TRUE(t[0] < t[1] && t[1] < t[2]);
+  }
+  // Far from the origin, as map-frame points can be.
+  std::vector<Eigen::Vector3d> far = points;
+  for (Eigen::Vector3d& p : far) p += Eigen::Vector3d(4000.0, -2500.0, 30.0);
+  EXPECT_EQ(triangle_set(gabriel_surface_mesh(far, 0.09, 3.0)), triangle_set(delaunay_surface_mesh(far, 0.09, 3.0)));
+}
+
+TEST(GabrielSurfaceMesh, DegenerateAndBadInput) {
+  EXPECT_TRUE(gabriel_surface_mesh({}, 0.1, 3.0).triangles.empty());
+  const std::vector<Eigen::Vector3d> same(10, Eigen::Vector3d(1, 2, 3));
+  EXPECT_TRUE(gabriel_surface_mesh(same, 0.1, 3.0).triangles.empty());
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 20; ++i) line.emplace_back(0.01 * i, 0.0, 0.0);
+  EXPECT_TRUE(gabriel_surface_mesh(line, 0.1, 0.0).triangles.empty());
+  // A duplicated triangle corner counts once: one triangle, on the lowest indices.
+  const std::vector<Eigen::Vector3d> corner{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0, 0.05, 0),
+                                            Eigen::Vector3d(0.05, 0, 0)};
+  const TriangleMesh one = gabriel_surface_mesh(corner, 0.09, 3.0);
+  ASSERT_EQ(one.triangles.size(), 1U);
+  EXPECT_EQ(one.triangles[0], (std::array<std::int32_t, 3>{0, 1, 2}));
+  EXPECT_THROW((void)gabriel_surface_mesh({Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}, 0.1, 3.0),
+               InvalidArgument);
+  EXPECT_THROW((void)gabriel_surface_mesh(line, 0.0, 3.0), InvalidArgument);
+  EXPECT_THROW((void)gabriel_surface_mesh(line, 0.1, 60.0), InvalidArgument);
 }
 
 // A constructed terrain seen from above: floor z = 0 for x < 0, then either a step of @p step
