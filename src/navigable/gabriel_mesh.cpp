@@ -22,69 +22,75 @@ namespace {
 
 using Scratch = MeshScratch;
 
-// Grid cell keys wrap at 2^21 per axis: two far cells may share a key, which only adds
-// candidates that the distance tests then reject.
-std::uint64_t grid_key(std::int64_t x, std::int64_t y, std::int64_t z) {
-  constexpr std::uint64_t mask = (1ULL << 21U) - 1U;
-  return ((static_cast<std::uint64_t>(x) & mask) << 42U) | ((static_cast<std::uint64_t>(y) & mask) << 21U) | (static_cast<std::uint64_t>(z) & mask);
+bool cell_less(const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+  if (a.x() != b.x()) return a.x() < b.x();
+  if (a.y() != b.y()) return a.y() < b.y();
+  return a.z() < b.z();
 }
 
-Eigen::Vector3i cell_of(const Eigen::Vector3d& p, double h) {
-  return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / h)), static_cast<int>(std::floor(p.y() / h)), static_cast<int>(std::floor(p.z() / h)));
+Eigen::Vector3i cell_of(const Scratch& s, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d c = ((p - s.lower) / s.cell).array().floor();
+  return c.cast<int>();
 }
 
-// The points by grid cell (edge h): (key, index) pairs sorted by key, so that the cells z0..z1 of
-// one x-y column are one run.
-void index_by_cell(Scratch& s, double h) {
-  const auto n = static_cast<std::uint32_t>(s.points.size());
-  s.by_cell.clear();
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const Eigen::Vector3i c = cell_of(s.points[i], h);
-    s.by_cell.emplace_back(grid_key(c.x(), c.y(), c.z()), i);
+// The points, centred, sorted by grid cell (x, then y, then z: the cells z0..z1 of one x-y column
+// are one run) and by input index within a cell. Cells are at least max_edge wide, wider where
+// the points spread over more than 2^29 of them.
+void sort_by_cell(const std::vector<Eigen::Vector3d>& input, double max_edge, Scratch& s) {
+  Eigen::Vector3d lo = input[0], hi = input[0], centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : input) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    centre += p;
   }
-  std::sort(s.by_cell.begin(), s.by_cell.end());
-}
-
-// Calls f(j) for every point in grid cells (x, y, z0..z1), until f returns true; returns whether it did.
-template <typename F>
-bool any_in_column(const Scratch& s, std::int64_t x, std::int64_t y, std::int64_t z0, std::int64_t z1, F&& f) {
-  const std::uint64_t first = grid_key(x, y, z0), last = grid_key(x, y, z1);
-  if (first > last) {  // the keys wrap inside the run: cell by cell
-    for (std::int64_t z = z0; z <= z1; ++z)
-      if (any_in_column(s, x, y, z, z, f)) return true;
-    return false;
+  centre /= static_cast<double>(input.size());
+  s.lower = lo - centre;
+  s.extent = (hi - lo).maxCoeff();
+  s.cell = std::max(max_edge, s.extent / static_cast<double>(1 << 29));
+  s.order.clear();
+  for (std::uint32_t i = 0; i < input.size(); ++i) s.order.push_back({cell_of(s, input[i] - centre), i});
+  std::sort(s.order.begin(), s.order.end(), [](const CellPoint& a, const CellPoint& b) {
+    return cell_less(a.cell, b.cell) || (a.cell == b.cell && a.input < b.input);
+  });
+  s.points.clear();
+  s.cells.clear();
+  for (const CellPoint& o : s.order) {
+    s.points.push_back(input[o.input] - centre);
+    s.cells.push_back(o.cell);
   }
-  auto it = std::lower_bound(s.by_cell.begin(), s.by_cell.end(), std::make_pair(first, std::uint32_t{0}));
-  for (; it != s.by_cell.end() && it->first <= last; ++it)
-    if (f(it->second)) return true;
-  return false;
 }
 
-// Per point, its neighbours within max_edge in increasing index (CSR). A point equal to one of a
-// lower index is a duplicate: it gets no neighbours and is nobody's neighbour.
-void build_neighbours(Scratch& s, double h) {
+// Per point (in sorted order), its neighbours within max_edge, ascending (CSR). The 9 columns
+// around a cell are swept with one cursor each: they move forward only, as the cells do. A point
+// equal to one of a lower input index is a duplicate: no neighbours, nobody's neighbour.
+void find_neighbours(Scratch& s, double max_edge) {
   const auto n = static_cast<std::uint32_t>(s.points.size());
-  const double max_sq = h * h;
+  const double max_sq = max_edge * max_edge;
+  std::array<std::uint32_t, 9> cursor{};
   s.duplicate.assign(n, 0);
   s.begin.assign(n + 1, 0);
   s.neighbours.clear();
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::size_t first = s.neighbours.size();
-    const Eigen::Vector3i c = cell_of(s.points[i], h);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        (void)any_in_column(s, c.x() + dx, c.y() + dy, c.z() - 1, c.z() + 1, [&](std::uint32_t j) {
-          const double d = (s.points[j] - s.points[i]).squaredNorm();
-          if (j == i || d > max_sq) return false;
-          if (d == 0.0 && j < i) s.duplicate[i] = 1;
-          if (d > 0.0) s.neighbours.push_back(j);
-          return false;
-        });
-    if (s.duplicate[i]) s.neighbours.resize(first);
-    std::sort(s.neighbours.begin() + static_cast<std::ptrdiff_t>(first), s.neighbours.end());
-    s.begin[i + 1] = static_cast<std::uint32_t>(s.neighbours.size());
+  for (std::uint32_t m = 0; m < n; ++m) {
+    const Eigen::Vector3i& c = s.cells[m];
+    for (int d = 0; d < 9; ++d) {
+      const Eigen::Vector3i low(c.x() + d / 3 - 1, c.y() + d % 3 - 1, c.z() - 1), high(low.x(), low.y(), c.z() + 1);
+      std::uint32_t& t = cursor[static_cast<std::size_t>(d)];
+      while (t < n && cell_less(s.cells[t], low)) ++t;
+      for (std::uint32_t j = t; j < n && !cell_less(high, s.cells[j]); ++j) {
+        const double dist = (s.points[j] - s.points[m]).squaredNorm();
+        if (j == m || dist > max_sq) continue;
+        if (dist == 0.0 && s.order[j].input < s.order[m].input) s.duplicate[m] = 1;
+        if (dist > 0.0) s.neighbours.push_back(j);
+      }
+    }
+    if (s.duplicate[m]) s.neighbours.resize(s.begin[m]);
+    s.begin[m + 1] = static_cast<std::uint32_t>(s.neighbours.size());
   }
-  // Duplicates out of the lists: they lie on every ball through their twin, never inside.
+}
+
+// Duplicates out of the neighbour lists: they lie on every ball through their twin, never inside.
+void drop_duplicates(Scratch& s) {
+  const auto n = static_cast<std::uint32_t>(s.points.size());
   std::size_t out = 0;
   for (std::uint32_t i = 0; i < n; ++i) {
     const std::uint32_t b = s.begin[i], e = s.begin[i + 1];
@@ -109,8 +115,9 @@ Ball diametral_ball(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
 }
 
 // Whether a point other than the vertices lies strictly inside the ball; first among the vertices'
-// neighbours, then, for an obtuse triangle, in every grid cell the ball overlaps.
-bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t, const Ball& ball, bool obtuse, double h) {
+// neighbours, then, for an obtuse triangle, in every grid column the ball overlaps (or among all
+// points, for a ball wider than the cloud or than sqrt(n) columns).
+bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t, const Ball& ball, bool obtuse) {
   const auto inside = [&](std::uint32_t p) {
     return p != t[0] && p != t[1] && p != t[2] && !s.duplicate[p] && (s.points[p] - ball.centre).squaredNorm() < ball.radius_sq;
   };
@@ -118,24 +125,30 @@ bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t,
     for (std::uint32_t k = s.begin[v]; k < s.begin[v + 1]; ++k)
       if (inside(s.neighbours[k])) return true;
   if (!obtuse) return false;
-  const double r = std::sqrt(ball.radius_sq);
-  const Eigen::Vector3i lo = cell_of((ball.centre.array() - r).matrix(), h), hi = cell_of((ball.centre.array() + r).matrix(), h);
-  const double cells = static_cast<double>(hi.x() - lo.x() + 1) * (hi.y() - lo.y() + 1) * (hi.z() - lo.z() + 1);
-  if (cells > static_cast<double>(s.points.size())) {  // a huge ball: every point is cheaper
-    for (std::uint32_t p = 0; p < s.points.size(); ++p)
+  const auto n = static_cast<std::uint32_t>(s.points.size());
+  const double r = std::sqrt(ball.radius_sq), columns = std::pow(2.0 * r / s.cell + 1.0, 2.0);
+  if (r > s.extent || columns > static_cast<double>(n)) {
+    for (std::uint32_t p = 0; p < n; ++p)
       if (inside(p)) return true;
     return false;
   }
-  for (std::int64_t x = lo.x(); x <= hi.x(); ++x)
-    for (std::int64_t y = lo.y(); y <= hi.y(); ++y)
-      if (any_in_column(s, x, y, lo.z(), hi.z(), inside)) return true;
+  const Eigen::Vector3i lo = cell_of(s, (ball.centre.array() - r).matrix()), hi = cell_of(s, (ball.centre.array() + r).matrix());
+  for (int x = lo.x(); x <= hi.x(); ++x) {
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      const Eigen::Vector3i first(x, y, lo.z()), last(x, y, hi.z());
+      auto j = static_cast<std::uint32_t>(std::lower_bound(s.cells.begin(), s.cells.end(), first, cell_less) - s.cells.begin());
+      for (; j < n && !cell_less(last, s.cells[j]); ++j)
+        if (inside(j)) return true;
+    }
+  }
   return false;
 }
 
-// The triangles with i as their smallest vertex: pairs j < k of i's larger neighbours that are
-// neighbours of each other, with no angle below min_angle and an empty diametral ball.
-void triangles_from(const Scratch& s, std::uint32_t i, double h, double min_sin, TriangleMesh& mesh) {
-  const double max_sq = h * h;
+// The triangles with point i (sorted order) as their first vertex: pairs j < k of i's later
+// neighbours that are neighbours of each other, with no angle below min_angle and an empty
+// diametral ball; stored with their input indices, ascending.
+void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double min_sin, TriangleMesh& mesh) {
+  const double max_sq = max_edge * max_edge;
   const Eigen::Vector3d& a = s.points[i];
   for (std::uint32_t x = s.begin[i]; x < s.begin[i + 1]; ++x) {
     const std::uint32_t j = s.neighbours[x];
@@ -149,9 +162,11 @@ void triangles_from(const Scratch& s, std::uint32_t i, double h, double min_sin,
       std::sort(sq.begin(), sq.end());
       const double twice_area = (b - a).cross(c - a).norm();
       if (!(twice_area >= min_sin * std::sqrt(sq[1] * sq[2])) || !(twice_area > 0.0)) continue;
-      const std::array<std::uint32_t, 3> t{i, j, k};
-      if (ball_holds_a_point(s, t, diametral_ball(a, b, c), sq[2] > sq[0] + sq[1], h)) continue;
-      mesh.triangles.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), static_cast<std::int32_t>(k)});
+      if (ball_holds_a_point(s, {i, j, k}, diametral_ball(a, b, c), sq[2] > sq[0] + sq[1])) continue;
+      std::array<std::int32_t, 3> ids{static_cast<std::int32_t>(s.order[i].input), static_cast<std::int32_t>(s.order[j].input),
+                                      static_cast<std::int32_t>(s.order[k].input)};
+      std::sort(ids.begin(), ids.end());
+      mesh.triangles.push_back(ids);
     }
   }
 }
@@ -174,16 +189,12 @@ TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, do
   TriangleMesh mesh;
   mesh.vertices = points;
   if (points.size() < 3) return mesh;
-  // 1. Centred coordinates (map-frame points may be kilometres from the origin).
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : points) centre += p;
-  centre /= static_cast<double>(points.size());
-  scratch.points.clear();
-  for (const Eigen::Vector3d& p : points) scratch.points.push_back(p - centre);
-  // 2. Neighbours within the edge bound, through a grid of that edge.
-  index_by_cell(scratch, max_edge);
-  build_neighbours(scratch, max_edge);
-  // 3. The Gabriel triangles, each from its smallest vertex.
+  // 1. Centred points by grid cell (map-frame points may be kilometres from the origin).
+  sort_by_cell(points, max_edge, scratch);
+  // 2. Neighbours within the edge bound, duplicates left out.
+  find_neighbours(scratch, max_edge);
+  drop_duplicates(scratch);
+  // 3. The Gabriel triangles, each from its first vertex in cell order.
   const double min_sin = std::sin(min_angle * M_PI / 180.0);
   for (std::uint32_t i = 0; i < scratch.points.size(); ++i)
     if (!scratch.duplicate[i]) triangles_from(scratch, i, max_edge, min_sin, mesh);

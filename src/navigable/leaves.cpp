@@ -92,6 +92,14 @@ struct Builder {
   }
 };
 
+// Top cube (x, y, z; each within +-2^(20 - levels) as keys are within +-2^20) and Morton code
+// (3 levels bits) in 63 bits, most significant first: integer order is octree order.
+std::uint64_t order_code(const Eigen::Vector3i& top, std::uint32_t morton, int levels) {
+  const auto bits = static_cast<std::uint32_t>(kKeyBits - levels), below = static_cast<std::uint32_t>(3 * levels);
+  const auto offset = [&](int t) { return static_cast<std::uint64_t>(t + (1 << (bits - 1U))); };
+  return (offset(top.x()) << (2U * bits + below)) | (offset(top.y()) << (bits + below)) | (offset(top.z()) << below) | morton;
+}
+
 // The occupied cells of the map with their point statistics, in the map's order.
 void gather_cells(const OccupancyMap& map, std::vector<Cell>& cells) {
   cells.clear();
@@ -111,8 +119,9 @@ void sort_cells(int levels, LeafScratch& scratch, Leaves& out) {
   scratch.order.resize(cells.size());
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const Eigen::Vector3i& k = cells[i].key;
-    scratch.order[i] = CellOrder{Eigen::Vector3i(k.x() >> levels, k.y() >> levels, k.z() >> levels), morton_below(k, levels),
-                                 static_cast<std::uint32_t>(i)};
+    const Eigen::Vector3i top(k.x() >> levels, k.y() >> levels, k.z() >> levels);
+    const std::uint32_t morton = morton_below(k, levels);
+    scratch.order[i] = CellOrder{order_code(top, morton, levels), top, morton, static_cast<std::uint32_t>(i)};
   }
   std::sort(scratch.order.begin(), scratch.order.end());
   out.cells.reserve(cells.size());

@@ -37,17 +37,14 @@ struct Leaves {
   }
 };
 
-/// A cell's place in octree order: its top-level cube, then the Morton code inside it.
+/// A cell's place in octree order: its top-level cube, then the Morton code inside it, packed into
+/// one integer that sorts in that order.
 struct CellOrder {
-  Eigen::Vector3i top;
+  std::uint64_t code = 0;
+  Eigen::Vector3i top = Eigen::Vector3i::Zero();
   std::uint32_t morton = 0;
   std::uint32_t index = 0;
-  bool operator<(const CellOrder& o) const noexcept {
-    if (top.x() != o.top.x()) return top.x() < o.top.x();
-    if (top.y() != o.top.y()) return top.y() < o.top.y();
-    if (top.z() != o.top.z()) return top.z() < o.top.z();
-    return morton < o.morton;
-  }
+  bool operator<(const CellOrder& o) const noexcept { return code < o.code; }
 };
 
 /// The buffers build_leaves() fills on the way (kept between extractions).
@@ -62,13 +59,23 @@ struct LeafScratch {
 /// @throws InvalidArgument when a cell key is beyond +-2^20 (the lookup's packing).
 void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, Leaves& out, LeafScratch& scratch);
 
-/// The buffers of gabriel_surface_mesh(): points by grid cell and each point's neighbours.
+/// A point of gabriel_surface_mesh() with its grid cell.
+struct CellPoint {
+  Eigen::Vector3i cell = Eigen::Vector3i::Zero();
+  std::uint32_t input = 0;  // index in the input
+};
+
+/// The buffers of gabriel_surface_mesh(): the points sorted by grid cell and their neighbours.
 struct MeshScratch {
-  std::vector<Eigen::Vector3d> points;                         // centred
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> by_cell;  // (grid key, point), sorted
-  std::vector<char> duplicate;                                 // equals a point of lower index
-  std::vector<std::uint32_t> begin;                            // CSR: neighbours of i are [begin[i], begin[i + 1])
-  std::vector<std::uint32_t> neighbours;
+  Eigen::Vector3d lower = Eigen::Vector3d::Zero();  // grid origin (centred frame) [m]
+  double extent = 0.0;                              // largest side of the points' box [m]
+  double cell = 1.0;                                // grid cell edge [m]
+  std::vector<CellPoint> order;                     // sorted by cell, then input index
+  std::vector<Eigen::Vector3d> points;              // centred, in that order
+  std::vector<Eigen::Vector3i> cells;               // their cells
+  std::vector<char> duplicate;                      // equals a point of lower input index
+  std::vector<std::uint32_t> begin;                 // CSR: neighbours of m are [begin[m], begin[m + 1])
+  std::vector<std::uint32_t> neighbours;            // positions in that order, ascending
 };
 
 /// gabriel_surface_mesh() in the buffers of @p scratch.
