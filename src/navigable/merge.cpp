@@ -184,89 +184,133 @@ Polygon3d leaf_patch(const Leaves& leaves, std::int32_t index, const ObstacleCol
   return patch;
 }
 
-std::vector<NavigableSpace> merge_leaves(Leaves& leaves, const NavigableSpaceConfig& config) {
-  auto& all = leaves.leaves;
-  const std::size_t n = all.size();
-  DisjointSets sets(n);
-  std::vector<char> navigable(n, 0), candidate(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    navigable[i] = static_cast<char>(all[i].planar && all[i].cls != LeafClass::kObstacle);
-    candidate[i] = static_cast<char>(navigable[i] || all[i].sparse);
+namespace {
+
+// The state of one merge: which leaves are navigable so far, their unions and their neighbours.
+struct Merge {
+  Leaves& leaves;
+  const NavigableSpaceConfig& config;
+  DisjointSets sets;
+  std::vector<char> navigable;
+  std::vector<std::vector<std::int32_t>> adjacent;
+
+  Merge(Leaves& l, const NavigableSpaceConfig& c) : leaves(l), config(c), sets(l.leaves.size()), navigable(l.leaves.size(), 0) {
+    const auto& all = leaves.leaves;
+    std::vector<char> candidate(all.size(), 0);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      navigable[i] = static_cast<char>(all[i].planar && all[i].cls != LeafClass::kObstacle);
+      candidate[i] = static_cast<char>(navigable[i] || all[i].sparse);
+    }
+    // Only navigable and sparse leaves merge or adopt: obstacles need no neighbours.
+    adjacent = adjacency(leaves, candidate);
   }
-  // Only navigable and sparse leaves merge or adopt: obstacles need no neighbours.
-  const std::vector<std::vector<std::int32_t>> adjacent = adjacency(leaves, candidate);
-  // 1. Algorithm 1: merge touching planar leaves whose cut polygons meet.
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!navigable[i]) continue;
-    for (const std::int32_t j : adjacent[i]) {
-      if (j > static_cast<std::int32_t>(i) && navigable[static_cast<std::size_t>(j)] && connect(leaves, static_cast<std::int32_t>(i), j, config)) {
-        sets.unite(static_cast<std::int32_t>(i), j);
+
+  [[nodiscard]] std::int32_t root(std::size_t i) { return sets.find(static_cast<std::int32_t>(i)); }
+};
+
+// Algorithm 1: touching planar leaves whose cut polygons meet are one space.
+void unite_planar_leaves(Merge& m) {
+  for (std::size_t i = 0; i < m.leaves.leaves.size(); ++i) {
+    if (!m.navigable[i]) continue;
+    for (const std::int32_t j : m.adjacent[i]) {
+      if (j > static_cast<std::int32_t>(i) && m.navigable[static_cast<std::size_t>(j)] && connect(m.leaves, static_cast<std::int32_t>(i), j, m.config)) {
+        m.sets.unite(static_cast<std::int32_t>(i), j);
       }
     }
   }
-  // 2. Sparse leaves (one scan line, a few points) continue the plane of a navigable neighbour they
-  //    fit, breadth first, so far scan lines on a road extend its space.
+}
+
+// Sparse leaves (one scan line, a few points) continue the plane of a navigable neighbour they fit,
+// breadth first, so far scan lines on a road extend its space.
+void adopt_sparse_leaves(Merge& m) {
+  auto& all = m.leaves.leaves;
   std::deque<std::int32_t> queue;
-  for (std::size_t i = 0; i < n; ++i)
-    if (navigable[i]) queue.push_back(static_cast<std::int32_t>(i));
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (m.navigable[i]) queue.push_back(static_cast<std::int32_t>(i));
   while (!queue.empty()) {
     const std::int32_t a = queue.front();
     queue.pop_front();
     const NavigableLeaf& from = all[static_cast<std::size_t>(a)];
-    for (const std::int32_t s : adjacent[static_cast<std::size_t>(a)]) {
+    for (const std::int32_t s : m.adjacent[static_cast<std::size_t>(a)]) {
       NavigableLeaf& leaf = all[static_cast<std::size_t>(s)];
-      if (!leaf.sparse || navigable[static_cast<std::size_t>(s)] || !fits_plane(leaves, s, from.normal, from.offset, config)) continue;
+      if (!leaf.sparse || m.navigable[static_cast<std::size_t>(s)] || !fits_plane(m.leaves, s, from.normal, from.offset, m.config)) continue;
       leaf.normal = from.normal;
       leaf.offset = from.offset;
-      navigable[static_cast<std::size_t>(s)] = 1;
-      sets.unite(a, s);
+      m.navigable[static_cast<std::size_t>(s)] = 1;
+      m.sets.unite(a, s);
       queue.push_back(s);
     }
   }
-  // 3. Spaces: components with their patches; the smaller than the robot needs are obstacle tops.
+}
+
+// The components as spaces, by decreasing patch area; those smaller than the robot needs are left
+// out (obstacle tops). Per leaf: its patch; per root: its space, or -1.
+std::vector<NavigableSpace> form_spaces(Merge& m, std::vector<Polygon3d>& patches, std::vector<std::int32_t>& space_of_root) {
+  const auto& all = m.leaves.leaves;
+  const std::size_t n = all.size();
   ObstacleColumns obstacles;
   for (std::size_t i = 0; i < n; ++i) {
-    if (navigable[i] || all[i].sparse) continue;
-    for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) obstacles.add(leaves.cells[c]);
+    if (m.navigable[i] || all[i].sparse) continue;
+    for (std::uint32_t c = m.leaves.cell_begin[i]; c < m.leaves.cell_end[i]; ++c) obstacles.add(m.leaves.cells[c]);
   }
   std::vector<double> area(n, 0.0);
-  std::vector<Polygon3d> patches(n);
+  patches.assign(n, {});
   for (std::size_t i = 0; i < n; ++i) {
-    if (!navigable[i]) continue;
-    patches[i] = leaf_patch(leaves, static_cast<std::int32_t>(i), obstacles, config.max_step_height, config.robot_height);
-    area[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(i)))] += patch_area(patches[i], all[i].normal);
+    if (!m.navigable[i]) continue;
+    patches[i] = leaf_patch(m.leaves, static_cast<std::int32_t>(i), obstacles, m.config.max_step_height, m.config.robot_height);
+    area[static_cast<std::size_t>(m.root(i))] += patch_area(patches[i], all[i].normal);
   }
   std::vector<std::int32_t> roots;
   for (std::size_t i = 0; i < n; ++i)
-    if (navigable[i] && sets.find(static_cast<std::int32_t>(i)) == static_cast<std::int32_t>(i) && area[i] >= config.min_space_area)
-      roots.push_back(static_cast<std::int32_t>(i));
+    if (m.navigable[i] && m.root(i) == static_cast<std::int32_t>(i) && area[i] >= m.config.min_space_area) roots.push_back(static_cast<std::int32_t>(i));
   std::stable_sort(roots.begin(), roots.end(), [&](std::int32_t a, std::int32_t b) { return area[static_cast<std::size_t>(a)] > area[static_cast<std::size_t>(b)]; });
-  std::vector<std::int32_t> space_of_root(n, -1);
+  space_of_root.assign(n, -1);
   std::vector<NavigableSpace> spaces(roots.size());
   for (std::size_t k = 0; k < roots.size(); ++k) {
     space_of_root[static_cast<std::size_t>(roots[k])] = static_cast<std::int32_t>(k);
     spaces[k].id = static_cast<std::int32_t>(k);
     spaces[k].patch_area = area[static_cast<std::size_t>(roots[k])];
   }
-  // 4. Final classes: space leaves are navigable; planar leaves of small spaces are obstacles;
-  //    sparse leaves left over are obstacles when they reach up (a pole's scan line), else unknown.
+  return spaces;
+}
+
+// Final classes: space leaves are navigable (with their patches); planar leaves of small spaces are
+// obstacles; sparse leaves left over are obstacles when they reach up (a pole's scan line), else unknown.
+void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vector<std::int32_t>& space_of_root, std::vector<NavigableSpace>& spaces) {
+  auto& all = m.leaves.leaves;
   GroundBlocks ground;
-  for (std::size_t i = 0; i < n; ++i)
-    if (navigable[i] && space_of_root[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(i)))] >= 0) ground.add(all[i].mean);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (m.navigable[i] && space_of_root[static_cast<std::size_t>(m.root(i))] >= 0) ground.add(all[i].mean);
+  for (std::size_t i = 0; i < all.size(); ++i) {
     NavigableLeaf& leaf = all[i];
-    const std::int32_t space = navigable[i] ? space_of_root[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(i)))] : -1;
+    const std::int32_t space = m.navigable[i] ? space_of_root[static_cast<std::size_t>(m.root(i))] : -1;
     if (space >= 0) {
       leaf.cls = LeafClass::kNavigable;
       leaf.space = space;
       spaces[static_cast<std::size_t>(space)].leaves.push_back(static_cast<std::int32_t>(i));
       spaces[static_cast<std::size_t>(space)].patches.push_back(std::move(patches[i]));
     } else if (leaf.sparse) {
-      leaf.cls = sparse_obstacle(leaves, i, ground, config.sparse_obstacle_height) ? LeafClass::kObstacle : LeafClass::kUnknown;
+      leaf.cls = sparse_obstacle(m.leaves, i, ground, m.config.sparse_obstacle_height) ? LeafClass::kObstacle : LeafClass::kUnknown;
     } else {
       leaf.cls = LeafClass::kObstacle;
     }
   }
+}
+
+}  // namespace
+
+std::vector<NavigableSpace> merge_leaves(Leaves& leaves, const NavigableSpaceConfig& config) {
+  Merge m(leaves, config);
+  // 1. Algorithm 1: merge touching planar leaves whose cut polygons meet.
+  unite_planar_leaves(m);
+  // 2. Sparse leaves adopt the plane of a navigable neighbour they fit.
+  adopt_sparse_leaves(m);
+  // 3. Spaces: components with their patches, the too small ones left out.
+  std::vector<Polygon3d> patches;
+  std::vector<std::int32_t> space_of_root;
+  std::vector<NavigableSpace> spaces = form_spaces(m, patches, space_of_root);
+  // 4. Final classes of all leaves.
+  classify_leaves(m, patches, space_of_root, spaces);
   return spaces;
 }
 
