@@ -168,9 +168,12 @@ void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, L
 }
 
 LeafIndex::LeafIndex(const Leaves& leaves) : by_level_(static_cast<std::size_t>(leaves.top_level + 1)) {
+  std::vector<std::size_t> per_level(by_level_.size(), 0);
+  for (const NavigableLeaf& leaf : leaves.leaves) ++per_level[static_cast<std::size_t>(leaf.level)];
+  for (std::size_t m = 0; m < by_level_.size(); ++m) by_level_[m].reset(per_level[m]);
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
     const NavigableLeaf& leaf = leaves.leaves[i];
-    by_level_[static_cast<std::size_t>(leaf.level)].emplace(pack_key(leaf.key), static_cast<std::int32_t>(i));
+    (void)by_level_[static_cast<std::size_t>(leaf.level)].try_emplace(pack_key(leaf.key), static_cast<std::int32_t>(i));
   }
 }
 
@@ -181,7 +184,7 @@ std::int32_t LeafIndex::find(int level, const Eigen::Vector3i& key) const {
     const Eigen::Vector3i k(key.x() >> shift, key.y() >> shift, key.z() >> shift);
     const std::uint64_t packed = pack_key(k);
     const auto& level_map = by_level_[static_cast<std::size_t>(m)];
-    if (const auto it = level_map.find(packed); it != level_map.end()) return it->second;
+    if (const std::int32_t* leaf = level_map.find(packed)) return *leaf;
   }
   return -1;
 }

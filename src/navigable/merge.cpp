@@ -146,17 +146,17 @@ double patch_area(const Polygon3d& patch, const Eigen::Vector3d& normal) {
 }  // namespace
 
 void ObstacleColumns::add(const Cell& cell) {
-  auto [it, inserted] = extent_.try_emplace(pack_key(Eigen::Vector3i(cell.key.x(), cell.key.y(), 0)), cell.mean.z(), cell.mean.z());
+  auto [extent, inserted] = extent_.try_emplace(pack_key(Eigen::Vector3i(cell.key.x(), cell.key.y(), 0)), {cell.mean.z(), cell.mean.z()});
   if (!inserted) {
-    it->second.first = std::min(it->second.first, cell.mean.z());
-    it->second.second = std::max(it->second.second, cell.mean.z());
+    extent->first = std::min(extent->first, cell.mean.z());
+    extent->second = std::max(extent->second, cell.mean.z());
   }
 }
 
 bool ObstacleColumns::blocks(const Eigen::Vector2i& column, double z, double max_step, double robot_height) const {
-  const auto it = extent_.find(pack_key(Eigen::Vector3i(column.x(), column.y(), 0)));
-  if (it == extent_.end()) return false;
-  return it->second.second - z > max_step && it->second.first - z < robot_height;
+  const std::pair<double, double>* extent = extent_.find(pack_key(Eigen::Vector3i(column.x(), column.y(), 0)));
+  if (extent == nullptr) return false;
+  return extent->second - z > max_step && extent->first - z < robot_height;
 }
 
 Polygon3d leaf_patch(const Leaves& leaves, std::int32_t index, const ObstacleColumns& obstacles, double max_step, double robot_height) {
