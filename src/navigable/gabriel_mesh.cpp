@@ -100,6 +100,10 @@ void drop_duplicates(Scratch& s) {
   }
   s.begin[n] = static_cast<std::uint32_t>(out);
   s.neighbours.resize(out);
+  // Their coordinates beside them, for the ball tests' contiguous scans.
+  s.neighbour_xyz.resize(3 * out);
+  for (std::size_t k = 0; k < out; ++k)
+    for (int a = 0; a < 3; ++a) s.neighbour_xyz[3 * k + static_cast<std::size_t>(a)] = s.points[s.neighbours[k]][a];
 }
 
 struct Ball {
@@ -121,9 +125,17 @@ bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t,
   const auto inside = [&](std::uint32_t p) {
     return p != t[0] && p != t[1] && p != t[2] && !s.duplicate[p] && (s.points[p] - ball.centre).squaredNorm() < ball.radius_sq;
   };
-  for (const std::uint32_t v : t)
-    for (std::uint32_t k = s.begin[v]; k < s.begin[v + 1]; ++k)
-      if (inside(s.neighbours[k])) return true;
+  // The vertices' neighbours (no duplicates there): every one tested, without branches.
+  for (const std::uint32_t v : t) {
+    bool any = false;
+    const double* xyz = s.neighbour_xyz.data();
+    for (std::uint32_t k = s.begin[v]; k < s.begin[v + 1]; ++k) {
+      const double dx = xyz[3 * k] - ball.centre.x(), dy = xyz[3 * k + 1] - ball.centre.y(), dz = xyz[3 * k + 2] - ball.centre.z();
+      const std::uint32_t p = s.neighbours[k];
+      any |= (dx * dx + dy * dy + dz * dz < ball.radius_sq) & (p != t[0]) & (p != t[1]) & (p != t[2]);
+    }
+    if (any) return true;
+  }
   if (!obtuse) return false;
   const auto n = static_cast<std::uint32_t>(s.points.size());
   const double r = std::sqrt(ball.radius_sq), columns = std::pow(2.0 * r / s.cell + 1.0, 2.0);

@@ -100,6 +100,14 @@ std::uint64_t order_code(const Eigen::Vector3i& top, std::uint32_t morton, int l
   return (offset(top.x()) << (2U * bits + below)) | (offset(top.y()) << (bits + below)) | (offset(top.z()) << below) | morton;
 }
 
+// The top cube of an order code (its x, y, z fields less their offset).
+Eigen::Vector3i top_of(std::uint64_t code, int levels) {
+  const auto bits = static_cast<std::uint32_t>(kKeyBits - levels), below = static_cast<std::uint32_t>(3 * levels);
+  const std::uint64_t mask = (std::uint64_t{1} << bits) - 1U;
+  const auto field = [&](std::uint32_t shift) { return static_cast<int>((code >> shift) & mask) - (1 << (bits - 1U)); };
+  return {field(2U * bits + below), field(bits + below), field(below)};
+}
+
 // The occupied cells of the map with their point statistics, in the map's order.
 void gather_cells(const OccupancyMap& map, std::vector<Cell>& cells) {
   cells.clear();
@@ -120,16 +128,16 @@ void sort_cells(int levels, LeafScratch& scratch, Leaves& out) {
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const Eigen::Vector3i& k = cells[i].key;
     const Eigen::Vector3i top(k.x() >> levels, k.y() >> levels, k.z() >> levels);
-    const std::uint32_t morton = morton_below(k, levels);
-    scratch.order[i] = CellOrder{order_code(top, morton, levels), top, morton, static_cast<std::uint32_t>(i)};
+    scratch.order[i] = CellOrder{order_code(top, morton_below(k, levels), levels), static_cast<std::uint32_t>(i)};
   }
   std::sort(scratch.order.begin(), scratch.order.end());
   out.cells.reserve(cells.size());
   scratch.morton.clear();
   scratch.morton.reserve(cells.size());
+  const std::uint64_t morton_mask = (std::uint64_t{1} << (3U * static_cast<std::uint32_t>(levels))) - 1U;
   for (const CellOrder& o : scratch.order) {
     out.cells.push_back(cells[o.index]);
-    scratch.morton.push_back(o.morton);
+    scratch.morton.push_back(static_cast<std::uint32_t>(o.code & morton_mask));
   }
 }
 
@@ -152,11 +160,12 @@ void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, L
   // 3. Top-down: each top cube, split where it is not planar.
   Builder builder{config, out, scratch.morton};
   const std::vector<CellOrder>& order = scratch.order;
+  const auto below = static_cast<std::uint32_t>(3 * levels);
   std::uint32_t begin = 0;
   while (begin < order.size()) {
     std::uint32_t end = begin;
-    while (end < order.size() && order[end].top == order[begin].top) ++end;
-    builder.visit(levels, order[begin].top, begin, end);
+    while (end < order.size() && (order[end].code >> below) == (order[begin].code >> below)) ++end;
+    builder.visit(levels, top_of(order[begin].code, levels), begin, end);
     begin = end;
   }
   // 4. Navigable candidates: planar and within the slope limit of up (the normal faces the sensor,

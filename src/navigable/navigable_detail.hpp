@@ -43,9 +43,7 @@ struct Leaves {
 /// one integer that sorts in that order.
 struct CellOrder {
   std::uint64_t code = 0;
-  Eigen::Vector3i top = Eigen::Vector3i::Zero();
-  std::uint32_t morton = 0;
-  std::uint32_t index = 0;
+  std::uint32_t index = 0;  // in LeafScratch::gathered
   bool operator<(const CellOrder& o) const noexcept { return code < o.code; }
 };
 
@@ -69,6 +67,7 @@ struct CellPoint {
 
 /// The buffers of gabriel_surface_mesh(): the points sorted by grid cell and their neighbours.
 struct MeshScratch {
+  std::vector<Eigen::Vector3d> input;               // the obstacle points to mesh (extract_navigable_space)
   Eigen::Vector3d lower = Eigen::Vector3d::Zero();  // grid origin (centred frame) [m]
   double extent = 0.0;                              // largest side of the points' box [m]
   double cell = 1.0;                                // grid cell edge [m]
@@ -78,6 +77,7 @@ struct MeshScratch {
   std::vector<char> duplicate;                      // equals a point of lower input index
   std::vector<std::uint32_t> begin;                 // CSR: neighbours of m are [begin[m], begin[m + 1])
   std::vector<std::uint32_t> neighbours;            // positions in that order, ascending
+  std::vector<double> neighbour_xyz;                // their coordinates, 3 per neighbour
 };
 
 /// gabriel_surface_mesh() in the buffers of @p scratch.

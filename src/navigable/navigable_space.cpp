@@ -118,7 +118,12 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> cells_box(const Leaves& leaves, std:
 // their Gabriel facets (the Delaunay facets delaunay_surface_mesh() keeps, found locally).
 TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
                            NavigableSpaceResult& result) {
-  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d>& points = scratch.input;
+  points.clear();
+  std::size_t obstacle_cells = 0;
+  for (std::size_t i = 0; i < leaves.leaves.size(); ++i)
+    if (leaves.leaves[i].cls == LeafClass::kObstacle) obstacle_cells += leaves.cell_end[i] - leaves.cell_begin[i];
+  result.obstacle_points.reserve(obstacle_cells);
   TriangleMesh patches;
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
     const NavigableLeaf& leaf = leaves.leaves[i];
