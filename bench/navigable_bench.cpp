@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <ctime>
 
 #include <cstdio>
 #include <cstdlib>
@@ -75,6 +76,12 @@ double meshed_fraction(const NavigableEvaluation& e) {
     near += o.within_distance * static_cast<double>(o.points);
   }
   return points == 0 ? 0.0 : near / static_cast<double>(points);
+}
+
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
 double ms_since(std::chrono::steady_clock::time_point start) {
@@ -170,9 +177,14 @@ void extract_repeatedly(benchmark::State& state, const std::string& name, bool f
   std::map<std::string, double> stage_ms;
   rusage before{};
   getrusage(RUSAGE_SELF, &before);
+  double budget_cpu_ms = 0.0;
   for (auto _ : state) {
+    const double cpu_start = thread_cpu_ms();
     const NavigableSpaceResult result = fresh ? extract_navigable_space(pipeline.map(), pipeline.config())
                                               : extract_navigable_space(pipeline.map(), pipeline.config(), workspace);
+    const double cpu = thread_cpu_ms() - cpu_start;
+    const auto& t = result.document.timings_ms;
+    budget_cpu_ms += cpu * (t.at("leaves") + t.at("merge") + t.at("mesh")) / t.at("total");
     for (const auto& [stage, ms] : result.document.timings_ms) stage_ms[stage] += ms;
     benchmark::DoNotOptimize(result.spaces.data());
   }
@@ -181,8 +193,30 @@ void extract_repeatedly(benchmark::State& state, const std::string& name, bool f
   rusage after{};
   getrusage(RUSAGE_SELF, &after);
   state.counters["page_faults"] = static_cast<double>(after.ru_minflt - before.ru_minflt) / static_cast<double>(state.iterations());
+  // The budget (planes + merge + mesh): wall clock, and the extraction's CPU time times
+  // those stages' share of its wall time (the machine is shared: wall time includes waiting).
   state.counters["budget_ms"] = (stage_ms["leaves"] + stage_ms["merge"] + stage_ms["mesh"]) / static_cast<double>(state.iterations());
+  state.counters["budget_cpu_ms"] = budget_cpu_ms / static_cast<double>(state.iterations());
 }
+// The triangulation alone, on the points of the scene's non-planar obstacle leaves: the local
+// Gabriel mesher of the pipeline, or (@p delaunay) CGAL's 3D Delaunay one it replaced.
+void BM_ObstacleMesh(benchmark::State& state, const std::string& name, bool delaunay) {
+  const Simulation sim = simulate_scene(scenes().at(name));
+  NavigableSpacePipeline pipeline(g_config);
+  const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
+  const auto& vertices = update.result.obstacle_mesh.vertices;
+  const std::vector<Eigen::Vector3d> points(vertices.begin(), vertices.begin() + static_cast<std::ptrdiff_t>(update.result.num_obstacle_points));
+  for (auto _ : state) {
+    const TriangleMesh mesh = delaunay ? delaunay_surface_mesh(points, g_config.mesh_max_edge, g_config.mesh_min_angle_deg)
+                                       : gabriel_surface_mesh(points, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
+    benchmark::DoNotOptimize(mesh.triangles.data());
+    state.counters["triangles"] = static_cast<double>(mesh.triangles.size());
+  }
+  state.counters["points"] = static_cast<double>(points.size());
+}
+BENCHMARK_CAPTURE(BM_ObstacleMesh, street_gabriel, std::string("street"), false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ObstacleMesh, street_cgal_delaunay, std::string("street"), true)->Unit(benchmark::kMillisecond);
+
 void BM_NavigableExtract(benchmark::State& state, const std::string& name) { extract_repeatedly(state, name, false); }
 void BM_NavigableExtractFresh(benchmark::State& state, const std::string& name) { extract_repeatedly(state, name, true); }
 BENCHMARK_CAPTURE(BM_NavigableExtract, mixed, std::string("mixed"))->Unit(benchmark::kMillisecond);

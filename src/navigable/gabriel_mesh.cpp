@@ -6,8 +6,9 @@
 // Why the neighbours suffice: a point inside the diametral ball (centre c, radius R) of a triangle
 // whose largest angle is at most 90 deg is within R sqrt(2) of one of its vertices, and such a
 // triangle with edges <= max_edge has R <= max_edge / sqrt(3), so that point is a neighbour
-// (<= 0.82 max_edge) of a vertex. Obtuse triangles' balls reach farther: they are checked against
-// the grid cells the ball overlaps.
+// (<= 0.82 max_edge) of a vertex. A point of a ball of radius R <= max_edge / 2 is within 2 R of
+// every vertex: a neighbour of the first one. Only the balls of obtuse triangles reach farther
+// than the neighbours: those are checked against the grid cells they overlap.
 
 #include <algorithm>
 #include <cmath>
@@ -118,15 +119,17 @@ Ball diametral_ball(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
   return {centre, (a - centre).squaredNorm()};
 }
 
-// Whether a point other than the vertices lies strictly inside the ball; first among the vertices'
-// neighbours, then, for an obtuse triangle, in every grid column the ball overlaps (or among all
+// Whether a point other than the vertices lies strictly inside the ball; among the first vertex's
+// neighbours when the ball is small (2 R <= max_edge), else among all three vertices' and, for
+// a ball that reaches past them (@p beyond), in every grid column it overlaps (or among all
 // points, for a ball wider than the cloud or than sqrt(n) columns).
-bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t, const Ball& ball, bool obtuse) {
+bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t, const Ball& ball, bool small, bool beyond) {
   const auto inside = [&](std::uint32_t p) {
     return p != t[0] && p != t[1] && p != t[2] && !s.duplicate[p] && (s.points[p] - ball.centre).squaredNorm() < ball.radius_sq;
   };
   // The vertices' neighbours (no duplicates there): every one tested, without branches.
-  for (const std::uint32_t v : t) {
+  for (std::size_t vertex = 0; vertex < (small ? 1U : 3U); ++vertex) {
+    const std::uint32_t v = t[vertex];
     bool any = false;
     const double* xyz = s.neighbour_xyz.data();
     for (std::uint32_t k = s.begin[v]; k < s.begin[v + 1]; ++k) {
@@ -136,7 +139,7 @@ bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t,
     }
     if (any) return true;
   }
-  if (!obtuse) return false;
+  if (!beyond) return false;
   const auto n = static_cast<std::uint32_t>(s.points.size());
   const double r = std::sqrt(ball.radius_sq), columns = std::pow(2.0 * r / s.cell + 1.0, 2.0);
   if (r > s.extent || columns > static_cast<double>(n)) {
@@ -174,7 +177,9 @@ void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double m
       std::sort(sq.begin(), sq.end());
       const double twice_area = (b - a).cross(c - a).norm();
       if (!(twice_area >= min_sin * std::sqrt(sq[1] * sq[2])) || !(twice_area > 0.0)) continue;
-      if (ball_holds_a_point(s, {i, j, k}, diametral_ball(a, b, c), sq[2] > sq[0] + sq[1])) continue;
+      const Ball ball = diametral_ball(a, b, c);
+      const bool small = 4.0 * ball.radius_sq <= max_sq, beyond = !small && sq[2] > sq[0] + sq[1];  // R <= max_edge / 2; obtuse
+      if (ball_holds_a_point(s, {i, j, k}, ball, small, beyond)) continue;
       std::array<std::int32_t, 3> ids{static_cast<std::int32_t>(s.order[i].input), static_cast<std::int32_t>(s.order[j].input),
                                       static_cast<std::int32_t>(s.order[k].input)};
       std::sort(ids.begin(), ids.end());
