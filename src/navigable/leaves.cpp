@@ -3,6 +3,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -108,6 +110,23 @@ Eigen::Vector3i top_of(std::uint64_t code, int levels) {
   return {field(2U * bits + below), field(bits + below), field(below)};
 }
 
+// Sorts by code, least significant 11-bit digit first (only the digits where the codes differ):
+// a few linear passes instead of a comparison sort.
+void radix_sort(std::vector<CellOrder>& order, std::vector<CellOrder>& buffer) {
+  if (order.size() < 2) return;
+  std::uint64_t lo = order[0].code, hi = order[0].code;
+  for (const CellOrder& o : order) lo = std::min(lo, o.code), hi = std::max(hi, o.code);
+  const int bits = 64 - std::countl_zero(hi - lo);
+  buffer.resize(order.size());
+  for (int shift = 0; shift < bits; shift += 11) {
+    std::array<std::uint32_t, 2049> start{};
+    for (const CellOrder& o : order) ++start[(((o.code - lo) >> shift) & 2047U) + 1];
+    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+    for (const CellOrder& o : order) buffer[start[((o.code - lo) >> shift) & 2047U]++] = o;
+    order.swap(buffer);
+  }
+}
+
 // The occupied cells of the map with their point statistics, in the map's order.
 void gather_cells(const OccupancyMap& map, std::vector<Cell>& cells) {
   cells.clear();
@@ -130,7 +149,7 @@ void sort_cells(int levels, LeafScratch& scratch, Leaves& out) {
     const Eigen::Vector3i top(k.x() >> levels, k.y() >> levels, k.z() >> levels);
     scratch.order[i] = CellOrder{order_code(top, morton_below(k, levels), levels), static_cast<std::uint32_t>(i)};
   }
-  std::sort(scratch.order.begin(), scratch.order.end());
+  radix_sort(scratch.order, scratch.sort_buffer);
   out.cells.reserve(cells.size());
   scratch.morton.clear();
   scratch.morton.reserve(cells.size());

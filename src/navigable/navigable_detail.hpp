@@ -51,6 +51,7 @@ struct CellOrder {
 struct LeafScratch {
   std::vector<Cell> gathered;        // the map's cells in its order
   std::vector<CellOrder> order;
+  std::vector<CellOrder> sort_buffer;
   std::vector<std::uint32_t> morton;  // per cell, in octree order
 };
 
