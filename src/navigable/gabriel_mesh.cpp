@@ -107,17 +107,11 @@ void drop_duplicates(Scratch& s) {
     for (int a = 0; a < 3; ++a) s.neighbour_xyz[3 * k + static_cast<std::size_t>(a)] = s.points[s.neighbours[k]][a];
 }
 
+// A triangle's diametral ball: its circumcircle's centre (in its plane) and radius.
 struct Ball {
   Eigen::Vector3d centre;
   double radius_sq = 0.0;
 };
-
-// The triangle's diametral ball: its circumcircle's centre in its plane and radius.
-Ball diametral_ball(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, n = ab.cross(ac);
-  const Eigen::Vector3d centre = a + (ac.squaredNorm() * n.cross(ab) + ab.squaredNorm() * ac.cross(n)) / (2.0 * n.squaredNorm());
-  return {centre, (a - centre).squaredNorm()};
-}
 
 // Whether a point other than the vertices lies strictly inside the ball; among the first vertex's
 // neighbours when the ball is small (2 R <= max_edge), else among all three vertices' and, for
@@ -163,21 +157,25 @@ bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t,
 // neighbours that are neighbours of each other, with no angle below min_angle and an empty
 // diametral ball; stored with their input indices, ascending.
 void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double min_sin, TriangleMesh& mesh) {
-  const double max_sq = max_edge * max_edge;
+  const double max_sq = max_edge * max_edge, min_sin_sq = min_sin * min_sin;
   const Eigen::Vector3d& a = s.points[i];
   for (std::uint32_t x = s.begin[i]; x < s.begin[i + 1]; ++x) {
     const std::uint32_t j = s.neighbours[x];
     if (j < i) continue;
     for (std::uint32_t y = x + 1; y < s.begin[i + 1]; ++y) {
       const std::uint32_t k = s.neighbours[y];
-      const Eigen::Vector3d &b = s.points[j], &c = s.points[k];
-      std::array<double, 3> sq{(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()};
-      if (sq[1] > max_sq) continue;
-      // Smallest angle from the sides (as delaunay_surface_mesh): sin = 2 area / (two longer sides).
+      const Eigen::Vector3d ab = s.points[j] - a, ac = s.points[k] - a;
+      const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm(), bc2 = (ac - ab).squaredNorm();
+      if (bc2 > max_sq) continue;
+      // Smallest angle from the sides (as delaunay_surface_mesh): sin = 2 area / (two longer
+      // sides), compared squared; n = twice the area along the normal.
+      std::array<double, 3> sq{ab2, bc2, ac2};
       std::sort(sq.begin(), sq.end());
-      const double twice_area = (b - a).cross(c - a).norm();
-      if (!(twice_area >= min_sin * std::sqrt(sq[1] * sq[2])) || !(twice_area > 0.0)) continue;
-      const Ball ball = diametral_ball(a, b, c);
+      const Eigen::Vector3d n = ab.cross(ac);
+      const double area2 = n.squaredNorm();
+      if (!(area2 >= min_sin_sq * sq[1] * sq[2]) || !(area2 > 0.0)) continue;
+      const Eigen::Vector3d to_centre = (ac2 * n.cross(ab) + ab2 * ac.cross(n)) / (2.0 * area2);
+      const Ball ball{a + to_centre, to_centre.squaredNorm()};
       const bool small = 4.0 * ball.radius_sq <= max_sq, beyond = !small && sq[2] > sq[0] + sq[1];  // R <= max_edge / 2; obtuse
       if (ball_holds_a_point(s, {i, j, k}, ball, small, beyond)) continue;
       std::array<std::int32_t, 3> ids{static_cast<std::int32_t>(s.order[i].input), static_cast<std::int32_t>(s.order[j].input),
