@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
 
 #include <cstdio>
@@ -22,6 +23,9 @@
 #include <array>
 #include <string>
 
+#if defined(PLANEMAP_HAVE_PCL)
+#include "peers/pcl_greedy_projection.hpp"
+#endif
 #include "planemap/navigable_evaluation.hpp"
 #include "planemap/navigable_space.hpp"
 #include "planemap/simulate.hpp"
@@ -98,11 +102,13 @@ std::set<std::array<std::int32_t, 3>> triangle_set(const TriangleMesh& mesh) {
   return out;
 }
 
-// The pipeline's mesher (local Gabriel facets), the CGAL Delaunay one it replaced (same facets) and
-// CGAL's advancing front, all on the points of the non-planar obstacle leaves.
+// The pipeline's mesh (local Gabriel facets of the non-planar obstacle leaves' points, plus the
+// planar obstacle leaves' patches), the CGAL Delaunay mesher it replaced on the same points (same
+// facets?), and two peers on all obstacle points: CGAL's advancing front and, with PCL, its greedy
+// projection triangulation (9 cm search radius, the tutorial's other parameters).
 void print_mesh_comparison() {
-  std::printf("%-7s %8s %7s | %9s %9s | %9s %9s %8s | %9s %9s\n", "scene", "obstacle", "meshed", "ours ms", "within", "DT ms", "within",
-              "same", "AFSR ms", "within");
+  std::printf("%-7s %8s %7s | %9s %9s | %9s %9s %8s | %9s %9s | %9s %9s\n", "scene", "obstacle", "meshed", "ours ms", "within", "DT ms",
+              "within", "same", "AFSR ms", "within", "GP3 ms", "within");
   for (const auto& [name, scene] : scenes()) {
     const Simulation sim = simulate_scene(scene);
     NavigableSpacePipeline pipeline(g_config);
@@ -134,9 +140,16 @@ void print_mesh_comparison() {
     update.result.obstacle_mesh = advancing_front(update.result.obstacle_points);
     const double peer_ms = ms_since(start);
     const double peer = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
-    std::printf("%-7s %8zu %7zu | %9.1f %8.2f%% | %9.1f %8.2f%% %3zu/%zu/%zu | %9.1f %8.2f%%   (local alone %.1f ms)\n", name.c_str(),
-                update.result.obstacle_points.size(), meshed.size(), ours_ms, 100 * ours, delaunay_ms, 100 * dt, same, a.size(), b.size(),
-                peer_ms, 100 * peer, local_ms);
+    double gp3_ms = NAN, gp3 = NAN;
+#if defined(PLANEMAP_HAVE_PCL)
+    start = std::chrono::steady_clock::now();
+    update.result.obstacle_mesh = planemap_bench::pcl_greedy_projection(update.result.obstacle_points);
+    gp3_ms = ms_since(start);
+    gp3 = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
+#endif
+    std::printf("%-7s %8zu %7zu | %9.1f %8.2f%% | %9.1f %8.2f%% %3zu/%zu/%zu | %9.1f %8.2f%% | %9.1f %8.2f%%   (local alone %.1f ms)\n",
+                name.c_str(), update.result.obstacle_points.size(), meshed.size(), ours_ms, 100 * ours, delaunay_ms, 100 * dt, same, a.size(),
+                b.size(), peer_ms, 100 * peer, gp3_ms, 100 * gp3, local_ms);
   }
 }
 
