@@ -106,50 +106,58 @@ std::set<std::array<std::int32_t, 3>> triangle_set(const TriangleMesh& mesh) {
 // planar obstacle leaves' patches), the CGAL Delaunay mesher it replaced on the same points (same
 // facets?), and two peers on all obstacle points: CGAL's advancing front and, with PCL, its greedy
 // projection triangulation (9 cm search radius, the tutorial's other parameters).
+struct Scored {
+  double ms = NAN;
+  double within = NAN;  // meshed_fraction
+};
+
+// Times @p mesher and scores @p result with the mesh it returns in place of the pipeline's.
+template <typename Mesher>
+Scored timed_and_scored(NavigableSpaceResult result, const Simulation& sim, Mesher&& mesher) {
+  const auto start = std::chrono::steady_clock::now();
+  result.obstacle_mesh = mesher();
+  const double ms = ms_since(start);
+  return {ms, meshed_fraction(evaluate_navigable(result, sim.truth, {sim.scans[0].cloud}))};
+}
+
+// The mesh of @p triangulated (on the first vertices of @p pipeline_mesh) plus the pipeline's patches.
+TriangleMesh with_patches(TriangleMesh triangulated, const TriangleMesh& pipeline_mesh) {
+  const auto first_patch_vertex = static_cast<std::int32_t>(triangulated.vertices.size());
+  for (const auto& t : pipeline_mesh.triangles)
+    if (t[0] >= first_patch_vertex) triangulated.triangles.push_back(t);
+  triangulated.vertices = pipeline_mesh.vertices;
+  return triangulated;
+}
+
 void print_mesh_comparison() {
   std::printf("%-7s %8s %7s | %9s %9s | %9s %9s %8s | %9s %9s | %9s %9s\n", "scene", "obstacle", "meshed", "ours ms", "within", "DT ms",
               "within", "same", "AFSR ms", "within", "GP3 ms", "within");
   for (const auto& [name, scene] : scenes()) {
     const Simulation sim = simulate_scene(scene);
     NavigableSpacePipeline pipeline(g_config);
-    NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
-    const std::vector<PointCloud> clouds{sim.scans[0].cloud};
-    const double ours_ms = update.result.document.timings_ms.at("mesh");
-    const double ours = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
-    // The non-planar leaves' points: what the triangulation gets (the planar ones are patches).
-    std::vector<Eigen::Vector3d> meshed;
-    meshed.assign(update.result.obstacle_mesh.vertices.begin(),
-                  update.result.obstacle_mesh.vertices.begin() + static_cast<std::ptrdiff_t>(update.result.num_obstacle_points));
-    auto start = std::chrono::steady_clock::now();
-    const TriangleMesh local = gabriel_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
-    const double local_ms = ms_since(start);
-    start = std::chrono::steady_clock::now();
-    const TriangleMesh delaunay = delaunay_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
-    const double delaunay_ms = ms_since(start);
-    const auto a = triangle_set(local), b = triangle_set(delaunay);
+    const NavigableSpaceResult result = pipeline.update(sim.scans[0].cloud).result;
+    const Scored ours = timed_and_scored(result, sim, [&] { return result.obstacle_mesh; });
+    // The non-planar leaves' points, what the triangulation gets (the planar ones are patches),
+    // meshed by CGAL's Delaunay triangulation: the same triangles?
+    const std::vector<Eigen::Vector3d> meshed(result.obstacle_mesh.vertices.begin(),
+                                              result.obstacle_mesh.vertices.begin() + static_cast<std::ptrdiff_t>(result.num_obstacle_points));
+    TriangleMesh delaunay;
+    const Scored dt = timed_and_scored(result, sim, [&] {
+      delaunay = delaunay_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
+      return with_patches(delaunay, result.obstacle_mesh);
+    });
+    const auto a = triangle_set(gabriel_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg)), b = triangle_set(delaunay);
     std::size_t same = 0;
     for (const auto& t : a) same += b.count(t);
-    NavigableSpaceResult with_dt = update.result;
-    with_dt.obstacle_mesh = delaunay;
-    const auto& m = update.result.obstacle_mesh;  // the patches follow the triangulated points
-    for (const auto& t : m.triangles)
-      if (t[0] >= static_cast<std::int32_t>(meshed.size())) with_dt.obstacle_mesh.triangles.push_back(t);
-    with_dt.obstacle_mesh.vertices = m.vertices;
-    const double dt = meshed_fraction(evaluate_navigable(with_dt, sim.truth, clouds));
-    start = std::chrono::steady_clock::now();
-    update.result.obstacle_mesh = advancing_front(update.result.obstacle_points);
-    const double peer_ms = ms_since(start);
-    const double peer = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
-    double gp3_ms = NAN, gp3 = NAN;
+    // The peers, on all obstacle points.
+    const Scored afsr = timed_and_scored(result, sim, [&] { return advancing_front(result.obstacle_points); });
+    Scored gp3;
 #if defined(PLANEMAP_HAVE_PCL)
-    start = std::chrono::steady_clock::now();
-    update.result.obstacle_mesh = planemap_bench::pcl_greedy_projection(update.result.obstacle_points);
-    gp3_ms = ms_since(start);
-    gp3 = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
+    gp3 = timed_and_scored(result, sim, [&] { return planemap_bench::pcl_greedy_projection(result.obstacle_points); });
 #endif
-    std::printf("%-7s %8zu %7zu | %9.1f %8.2f%% | %9.1f %8.2f%% %3zu/%zu/%zu | %9.1f %8.2f%% | %9.1f %8.2f%%   (local alone %.1f ms)\n",
-                name.c_str(), update.result.obstacle_points.size(), meshed.size(), ours_ms, 100 * ours, delaunay_ms, 100 * dt, same, a.size(),
-                b.size(), peer_ms, 100 * peer, gp3_ms, 100 * gp3, local_ms);
+    std::printf("%-7s %8zu %7zu | %9.1f %8.2f%% | %9.1f %8.2f%% %3zu/%zu/%zu | %9.1f %8.2f%% | %9.1f %8.2f%%\n", name.c_str(),
+                result.obstacle_points.size(), meshed.size(), result.document.timings_ms.at("mesh"), 100 * ours.within, dt.ms, 100 * dt.within,
+                same, a.size(), b.size(), afsr.ms, 100 * afsr.within, gp3.ms, 100 * gp3.within);
   }
 }
 
