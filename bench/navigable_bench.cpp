@@ -3,20 +3,29 @@
 //
 //   build/ci/bench/planemap_navigable_bench --benchmark_min_time=2s     (Google Benchmark, medians)
 //   build/ci/bench/planemap_navigable_bench --accuracy                    (prints the accuracy table)
-//   build/ci/bench/planemap_navigable_bench --mesh-peer                   (obstacle mesh vs CGAL advancing front)
+//   build/ci/bench/planemap_navigable_bench --mesh-peer                   (obstacle mesh vs CGAL Delaunay and advancing front)
 
 #include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
+#include <ctime>
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <set>
+#include <sys/resource.h>
+#include <algorithm>
+#include <array>
 #include <string>
 
+#if defined(PLANEMAP_HAVE_PCL)
+#include "peers/pcl_greedy_projection.hpp"
+#endif
 #include "planemap/navigable_evaluation.hpp"
 #include "planemap/navigable_space.hpp"
 #include "planemap/simulate.hpp"
@@ -73,21 +82,82 @@ double meshed_fraction(const NavigableEvaluation& e) {
   return points == 0 ? 0.0 : near / static_cast<double>(points);
 }
 
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Triangles as sorted vertex triples, for comparing two meshes of the same points.
+std::set<std::array<std::int32_t, 3>> triangle_set(const TriangleMesh& mesh) {
+  std::set<std::array<std::int32_t, 3>> out;
+  for (auto t : mesh.triangles) {
+    std::sort(t.begin(), t.end());
+    out.insert(t);
+  }
+  return out;
+}
+
+// The pipeline's mesh (local Gabriel facets of the non-planar obstacle leaves' points, plus the
+// planar obstacle leaves' patches), the CGAL Delaunay mesher it replaced on the same points (same
+// facets?), and two peers on all obstacle points: CGAL's advancing front and, with PCL, its greedy
+// projection triangulation (9 cm search radius, the tutorial's other parameters).
+struct Scored {
+  double ms = NAN;
+  double within = NAN;  // meshed_fraction
+};
+
+// Times @p mesher and scores @p result with the mesh it returns in place of the pipeline's.
+template <typename Mesher>
+Scored timed_and_scored(NavigableSpaceResult result, const Simulation& sim, Mesher&& mesher) {
+  const auto start = std::chrono::steady_clock::now();
+  result.obstacle_mesh = mesher();
+  const double ms = ms_since(start);
+  return {ms, meshed_fraction(evaluate_navigable(result, sim.truth, {sim.scans[0].cloud}))};
+}
+
+// The mesh of @p triangulated (on the first vertices of @p pipeline_mesh) plus the pipeline's patches.
+TriangleMesh with_patches(TriangleMesh triangulated, const TriangleMesh& pipeline_mesh) {
+  const auto first_patch_vertex = static_cast<std::int32_t>(triangulated.vertices.size());
+  for (const auto& t : pipeline_mesh.triangles)
+    if (t[0] >= first_patch_vertex) triangulated.triangles.push_back(t);
+  triangulated.vertices = pipeline_mesh.vertices;
+  return triangulated;
+}
+
 void print_mesh_comparison() {
-  std::printf("%-7s %8s | %12s %10s | %12s %10s\n", "scene", "points", "ours ms", "within 2cm", "AFSR ms", "within 2cm");
+  std::printf("%-7s %8s %7s | %9s %9s | %9s %9s %8s | %9s %9s | %9s %9s\n", "scene", "obstacle", "meshed", "ours ms", "within", "DT ms",
+              "within", "same", "AFSR ms", "within", "GP3 ms", "within");
   for (const auto& [name, scene] : scenes()) {
     const Simulation sim = simulate_scene(scene);
     NavigableSpacePipeline pipeline(g_config);
-    NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
-    const std::vector<PointCloud> clouds{sim.scans[0].cloud};
-    const double ours_ms = update.result.document.timings_ms.at("mesh");
-    const double ours = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
-    const auto start = std::chrono::steady_clock::now();
-    update.result.obstacle_mesh = advancing_front(update.result.obstacle_points);
-    const double peer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const double peer = meshed_fraction(evaluate_navigable(update.result, sim.truth, clouds));
-    std::printf("%-7s %8zu | %12.1f %9.2f%% | %12.1f %9.2f%%\n", name.c_str(), update.result.obstacle_points.size(), ours_ms, 100 * ours, peer_ms,
-                100 * peer);
+    const NavigableSpaceResult result = pipeline.update(sim.scans[0].cloud).result;
+    const Scored ours = timed_and_scored(result, sim, [&] { return result.obstacle_mesh; });
+    // The non-planar leaves' points, what the triangulation gets (the planar ones are patches),
+    // meshed by CGAL's Delaunay triangulation: the same triangles?
+    const std::vector<Eigen::Vector3d> meshed(result.obstacle_mesh.vertices.begin(),
+                                              result.obstacle_mesh.vertices.begin() + static_cast<std::ptrdiff_t>(result.num_obstacle_points));
+    TriangleMesh delaunay;
+    const Scored dt = timed_and_scored(result, sim, [&] {
+      delaunay = delaunay_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
+      return with_patches(delaunay, result.obstacle_mesh);
+    });
+    const auto a = triangle_set(gabriel_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg)), b = triangle_set(delaunay);
+    std::size_t same = 0;
+    for (const auto& t : a) same += b.count(t);
+    // The peers, on all obstacle points.
+    const Scored afsr = timed_and_scored(result, sim, [&] { return advancing_front(result.obstacle_points); });
+    Scored gp3;
+#if defined(PLANEMAP_HAVE_PCL)
+    gp3 = timed_and_scored(result, sim, [&] { return planemap_bench::pcl_greedy_projection(result.obstacle_points); });
+#endif
+    std::printf("%-7s %8zu %7zu | %9.1f %8.2f%% | %9.1f %8.2f%% %3zu/%zu/%zu | %9.1f %8.2f%% | %9.1f %8.2f%%\n", name.c_str(),
+                result.obstacle_points.size(), meshed.size(), result.document.timings_ms.at("mesh"), 100 * ours.within, dt.ms, 100 * dt.within,
+                same, a.size(), b.size(), afsr.ms, 100 * afsr.within, gp3.ms, 100 * gp3.within);
   }
 }
 
@@ -116,23 +186,66 @@ void print_accuracy() {
   }
 }
 
-// Planes, merging, polygons, mesh and grid on the map of one scan (what extract_navigable_space does).
-void BM_NavigableExtract(benchmark::State& state, const std::string& name) {
+// Planes, merging, polygons, mesh and grid on the map of one scan (what extract_navigable_space
+// does), in a workspace kept between iterations as NavigableSpacePipeline keeps it between scans;
+// with @p fresh, every iteration allocates its buffers anew (the first scan of a pipeline).
+void extract_repeatedly(benchmark::State& state, const std::string& name, bool fresh) {
   const Simulation sim = simulate_scene(scenes().at(name));
   NavigableSpacePipeline pipeline(g_config);
   (void)pipeline.update(sim.scans[0].cloud);
+  NavigableSpaceWorkspace workspace;
+  if (!fresh) (void)extract_navigable_space(pipeline.map(), pipeline.config(), workspace);  // the previous scan's
   std::map<std::string, double> stage_ms;
+  rusage before{};
+  getrusage(RUSAGE_SELF, &before);
+  double budget_cpu_ms = 0.0;
   for (auto _ : state) {
-    const NavigableSpaceResult result = extract_navigable_space(pipeline.map(), pipeline.config());
+    const double cpu_start = thread_cpu_ms();
+    const NavigableSpaceResult result = fresh ? extract_navigable_space(pipeline.map(), pipeline.config())
+                                              : extract_navigable_space(pipeline.map(), pipeline.config(), workspace);
+    const double cpu = thread_cpu_ms() - cpu_start;
+    const auto& t = result.document.timings_ms;
+    budget_cpu_ms += cpu * (t.at("leaves") + t.at("merge") + t.at("mesh")) / t.at("total");
     for (const auto& [stage, ms] : result.document.timings_ms) stage_ms[stage] += ms;
     benchmark::DoNotOptimize(result.spaces.data());
   }
   for (const auto& [stage, ms] : stage_ms) state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
   state.counters["points"] = static_cast<double>(sim.scans[0].cloud.size());
+  rusage after{};
+  getrusage(RUSAGE_SELF, &after);
+  state.counters["page_faults"] = static_cast<double>(after.ru_minflt - before.ru_minflt) / static_cast<double>(state.iterations());
+  // The budget (planes + merge + mesh): wall clock, and the extraction's CPU time times
+  // those stages' share of its wall time (the machine is shared: wall time includes waiting).
+  state.counters["budget_ms"] = (stage_ms["leaves"] + stage_ms["merge"] + stage_ms["mesh"]) / static_cast<double>(state.iterations());
+  state.counters["budget_cpu_ms"] = budget_cpu_ms / static_cast<double>(state.iterations());
 }
+// The triangulation alone, on the points of the scene's non-planar obstacle leaves: the local
+// Gabriel mesher of the pipeline, or (@p delaunay) CGAL's 3D Delaunay one it replaced.
+void BM_ObstacleMesh(benchmark::State& state, const std::string& name, bool delaunay) {
+  const Simulation sim = simulate_scene(scenes().at(name));
+  NavigableSpacePipeline pipeline(g_config);
+  const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
+  const auto& vertices = update.result.obstacle_mesh.vertices;
+  const std::vector<Eigen::Vector3d> points(vertices.begin(), vertices.begin() + static_cast<std::ptrdiff_t>(update.result.num_obstacle_points));
+  for (auto _ : state) {
+    const TriangleMesh mesh = delaunay ? delaunay_surface_mesh(points, g_config.mesh_max_edge, g_config.mesh_min_angle_deg)
+                                       : gabriel_surface_mesh(points, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
+    benchmark::DoNotOptimize(mesh.triangles.data());
+    state.counters["triangles"] = static_cast<double>(mesh.triangles.size());
+  }
+  state.counters["points"] = static_cast<double>(points.size());
+}
+BENCHMARK_CAPTURE(BM_ObstacleMesh, street_gabriel, std::string("street"), false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ObstacleMesh, street_cgal_delaunay, std::string("street"), true)->Unit(benchmark::kMillisecond);
+
+void BM_NavigableExtract(benchmark::State& state, const std::string& name) { extract_repeatedly(state, name, false); }
+void BM_NavigableExtractFresh(benchmark::State& state, const std::string& name) { extract_repeatedly(state, name, true); }
 BENCHMARK_CAPTURE(BM_NavigableExtract, mixed, std::string("mixed"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_NavigableExtract, room, std::string("room"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_NavigableExtract, street, std::string("street"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NavigableExtractFresh, mixed, std::string("mixed"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NavigableExtractFresh, room, std::string("room"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_NavigableExtractFresh, street, std::string("street"))->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

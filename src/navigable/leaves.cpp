@@ -3,6 +3,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -13,20 +15,6 @@
 namespace planemap::navigable_detail {
 namespace {
 
-
-// Cells ordered by top-level cube, then by the Morton code of their position inside it, so that the
-// cells of every octree node at every level are one contiguous run.
-struct CellOrder {
-  Eigen::Vector3i top;
-  std::uint32_t morton = 0;
-  std::uint32_t index = 0;
-  bool operator<(const CellOrder& o) const noexcept {
-    if (top.x() != o.top.x()) return top.x() < o.top.x();
-    if (top.y() != o.top.y()) return top.y() < o.top.y();
-    if (top.z() != o.top.z()) return top.z() < o.top.z();
-    return morton < o.morton;
-  }
-};
 
 std::uint32_t morton_below(const Eigen::Vector3i& key, int levels) {
   std::uint32_t code = 0;
@@ -39,7 +27,7 @@ std::uint32_t morton_below(const Eigen::Vector3i& key, int levels) {
 struct Builder {
   const NavigableSpaceConfig& config;
   Leaves& out;
-  std::vector<std::uint32_t> morton;  // per cell, in cell order
+  const std::vector<std::uint32_t>& morton;  // per cell, in cell order
 
   // Eq. 2 by total least squares on the sums of the node's cells (exact: every point counts), then
   // eq. 3: the MSE of the plane is the smallest eigenvalue of the points' covariance.
@@ -106,14 +94,42 @@ struct Builder {
   }
 };
 
-}  // namespace
+// Top cube (x, y, z; each within +-2^(20 - levels) as keys are within +-2^20) and Morton code
+// (3 levels bits) in 63 bits, most significant first: integer order is octree order.
+std::uint64_t order_code(const Eigen::Vector3i& top, std::uint32_t morton, int levels) {
+  const auto bits = static_cast<std::uint32_t>(kKeyBits - levels), below = static_cast<std::uint32_t>(3 * levels);
+  const auto offset = [&](int t) { return static_cast<std::uint64_t>(t + (1 << (bits - 1U))); };
+  return (offset(top.x()) << (2U * bits + below)) | (offset(top.y()) << (bits + below)) | (offset(top.z()) << below) | morton;
+}
 
-Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config) {
-  Leaves out;
-  out.resolution = map.resolution();
-  out.top_level = config.leaf_levels;
-  // 1. The occupied cells and their point statistics.
-  std::vector<Cell> cells;
+// The top cube of an order code (its x, y, z fields less their offset).
+Eigen::Vector3i top_of(std::uint64_t code, int levels) {
+  const auto bits = static_cast<std::uint32_t>(kKeyBits - levels), below = static_cast<std::uint32_t>(3 * levels);
+  const std::uint64_t mask = (std::uint64_t{1} << bits) - 1U;
+  const auto field = [&](std::uint32_t shift) { return static_cast<int>((code >> shift) & mask) - (1 << (bits - 1U)); };
+  return {field(2U * bits + below), field(bits + below), field(below)};
+}
+
+// Sorts by code, least significant 11-bit digit first (only the digits where the codes differ):
+// a few linear passes instead of a comparison sort.
+void radix_sort(std::vector<CellOrder>& order, std::vector<CellOrder>& buffer) {
+  if (order.size() < 2) return;
+  std::uint64_t lo = order[0].code, hi = order[0].code;
+  for (const CellOrder& o : order) lo = std::min(lo, o.code), hi = std::max(hi, o.code);
+  const int bits = 64 - std::countl_zero(hi - lo);
+  buffer.resize(order.size());
+  for (int shift = 0; shift < bits; shift += 11) {
+    std::array<std::uint32_t, 2049> start{};
+    for (const CellOrder& o : order) ++start[(((o.code - lo) >> shift) & 2047U) + 1];
+    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+    for (const CellOrder& o : order) buffer[start[((o.code - lo) >> shift) & 2047U]++] = o;
+    order.swap(buffer);
+  }
+}
+
+// The occupied cells of the map with their point statistics, in the map's order.
+void gather_cells(const OccupancyMap& map, std::vector<Cell>& cells) {
+  cells.clear();
   cells.reserve(map.num_surfaces());
   map.for_each_occupied_statistics([&](const NodeStatistics& s) {
     if (s.key.cwiseAbs().maxCoeff() >= kKeyLimit) {
@@ -122,29 +138,53 @@ Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config)
     }
     cells.push_back(Cell{s.key, s.point_count, s.mean, s.covariance, s.view_sum});
   });
-  if (cells.empty()) return out;
-  // 2. Octree order.
-  const int levels = config.leaf_levels;
-  std::vector<CellOrder> order(cells.size());
+}
+
+// The cells into octree order (out.cells) with their Morton codes below the top level.
+void sort_cells(int levels, LeafScratch& scratch, Leaves& out) {
+  const std::vector<Cell>& cells = scratch.gathered;
+  scratch.order.resize(cells.size());
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const Eigen::Vector3i& k = cells[i].key;
-    order[i] = CellOrder{Eigen::Vector3i(k.x() >> levels, k.y() >> levels, k.z() >> levels), morton_below(k, levels),
-                         static_cast<std::uint32_t>(i)};
+    const Eigen::Vector3i top(k.x() >> levels, k.y() >> levels, k.z() >> levels);
+    scratch.order[i] = CellOrder{order_code(top, morton_below(k, levels), levels), static_cast<std::uint32_t>(i)};
   }
-  std::sort(order.begin(), order.end());
-  Builder builder{config, out, {}};
+  radix_sort(scratch.order, scratch.sort_buffer);
   out.cells.reserve(cells.size());
-  builder.morton.reserve(cells.size());
-  for (const CellOrder& o : order) {
+  scratch.morton.clear();
+  scratch.morton.reserve(cells.size());
+  const std::uint64_t morton_mask = (std::uint64_t{1} << (3U * static_cast<std::uint32_t>(levels))) - 1U;
+  for (const CellOrder& o : scratch.order) {
     out.cells.push_back(cells[o.index]);
-    builder.morton.push_back(o.morton);
+    scratch.morton.push_back(static_cast<std::uint32_t>(o.code & morton_mask));
   }
+}
+
+}  // namespace
+
+void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, Leaves& out, LeafScratch& scratch) {
+  // 1. Empty the buffers (their memory stays) and gather the occupied cells.
+  out.cells.clear();
+  out.cell_begin.clear();
+  out.cell_end.clear();
+  out.leaves.clear();
+  out.covariance.clear();
+  out.resolution = map.resolution();
+  out.top_level = config.leaf_levels;
+  gather_cells(map, scratch.gathered);
+  if (scratch.gathered.empty()) return;
+  // 2. Octree order.
+  const int levels = config.leaf_levels;
+  sort_cells(levels, scratch, out);
   // 3. Top-down: each top cube, split where it is not planar.
+  Builder builder{config, out, scratch.morton};
+  const std::vector<CellOrder>& order = scratch.order;
+  const auto below = static_cast<std::uint32_t>(3 * levels);
   std::uint32_t begin = 0;
   while (begin < order.size()) {
     std::uint32_t end = begin;
-    while (end < order.size() && order[end].top == order[begin].top) ++end;
-    builder.visit(levels, order[begin].top, begin, end);
+    while (end < order.size() && (order[end].code >> below) == (order[begin].code >> below)) ++end;
+    builder.visit(levels, top_of(order[begin].code, levels), begin, end);
     begin = end;
   }
   // 4. Navigable candidates: planar and within the slope limit of up (the normal faces the sensor,
@@ -153,13 +193,15 @@ Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config)
   for (NavigableLeaf& leaf : out.leaves) {
     if (leaf.planar && leaf.normal.z() < min_up) leaf.cls = LeafClass::kObstacle;
   }
-  return out;
 }
 
 LeafIndex::LeafIndex(const Leaves& leaves) : by_level_(static_cast<std::size_t>(leaves.top_level + 1)) {
+  std::vector<std::size_t> per_level(by_level_.size(), 0);
+  for (const NavigableLeaf& leaf : leaves.leaves) ++per_level[static_cast<std::size_t>(leaf.level)];
+  for (std::size_t m = 0; m < by_level_.size(); ++m) by_level_[m].reset(per_level[m]);
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
     const NavigableLeaf& leaf = leaves.leaves[i];
-    by_level_[static_cast<std::size_t>(leaf.level)].emplace(pack_key(leaf.key), static_cast<std::int32_t>(i));
+    (void)by_level_[static_cast<std::size_t>(leaf.level)].try_emplace(pack_key(leaf.key), static_cast<std::int32_t>(i));
   }
 }
 
@@ -170,7 +212,7 @@ std::int32_t LeafIndex::find(int level, const Eigen::Vector3i& key) const {
     const Eigen::Vector3i k(key.x() >> shift, key.y() >> shift, key.z() >> shift);
     const std::uint64_t packed = pack_key(k);
     const auto& level_map = by_level_[static_cast<std::size_t>(m)];
-    if (const auto it = level_map.find(packed); it != level_map.end()) return it->second;
+    if (const std::int32_t* leaf = level_map.find(packed)) return *leaf;
   }
   return -1;
 }

@@ -1,7 +1,9 @@
 #pragma once
 // Internals of the navigable layer: the octree leaves over the map's cells and their lookup.
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -37,10 +39,53 @@ struct Leaves {
   }
 };
 
-/// Builds the leaves top-down (eqs. 2-3 per node) and classifies planar / sparse / non-planar.
-/// Navigability (slope) is set here; merging and spaces are not.
+/// A cell's place in octree order: its top-level cube, then the Morton code inside it, packed into
+/// one integer that sorts in that order.
+struct CellOrder {
+  std::uint64_t code = 0;
+  std::uint32_t index = 0;  // in LeafScratch::gathered
+  bool operator<(const CellOrder& o) const noexcept { return code < o.code; }
+};
+
+/// The buffers build_leaves() fills on the way (kept between extractions).
+struct LeafScratch {
+  std::vector<Cell> gathered;        // the map's cells in its order
+  std::vector<CellOrder> order;
+  std::vector<CellOrder> sort_buffer;
+  std::vector<std::uint32_t> morton;  // per cell, in octree order
+};
+
+/// Builds the leaves top-down (eqs. 2-3 per node) into @p out (its buffers cleared, not freed) and
+/// classifies planar / sparse / non-planar. Navigability (slope) is set here; merging and spaces are not.
 /// @throws InvalidArgument when a cell key is beyond +-2^20 (the lookup's packing).
-[[nodiscard]] Leaves build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config);
+void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, Leaves& out, LeafScratch& scratch);
+
+/// A point of gabriel_surface_mesh() with its grid cell.
+struct CellPoint {
+  Eigen::Vector3i cell = Eigen::Vector3i::Zero();
+  std::uint32_t input = 0;  // index in the input
+};
+
+/// The buffers of gabriel_surface_mesh(): the points sorted by grid cell and their neighbours.
+struct MeshScratch {
+  std::vector<Eigen::Vector3d> input;               // the obstacle points to mesh (extract_navigable_space)
+  Eigen::Vector3d lower = Eigen::Vector3d::Zero();  // grid origin (centred frame) [m]
+  double extent = 0.0;                              // largest side of the points' box [m]
+  double cell = 1.0;                                // grid cell edge [m]
+  std::vector<CellPoint> order;                     // sorted by cell, then input index
+  std::vector<Eigen::Vector3d> points;              // centred, in that order
+  std::vector<Eigen::Vector3i> cells;               // their cells
+  std::vector<char> duplicate;                      // equals a point of lower input index
+  std::vector<std::uint32_t> begin;                 // CSR: neighbours of m are [begin[m], begin[m + 1])
+  std::vector<std::uint32_t> neighbours;            // positions in that order, ascending
+  std::vector<double> neighbour_xyz;                // their coordinates, 3 per neighbour
+};
+
+/// gabriel_surface_mesh() in the buffers of @p scratch.
+[[nodiscard]] TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg,
+                                                MeshScratch& scratch);
+/// @throws InvalidArgument for non-finite points, max_edge not > 0 or min_angle_deg outside [0, 60).
+void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg);
 
 /// Keys with |k| < 2^20 per axis, packed into 63 bits (hash keys).
 inline constexpr int kKeyBits = 21;
@@ -49,6 +94,60 @@ inline constexpr int kKeyLimit = 1 << (kKeyBits - 1);
   return (static_cast<std::uint64_t>(k.x() + kKeyLimit) << (2 * kKeyBits)) | (static_cast<std::uint64_t>(k.y() + kKeyLimit) << kKeyBits) |
          static_cast<std::uint64_t>(k.z() + kKeyLimit);
 }
+
+/// An open-addressing hash table (linear probing) from packed keys (< 2^63, see pack_key) to
+/// values: one array, no node per entry, for the lookups merging does per leaf and per cell.
+template <typename Value>
+class FlatTable {
+ public:
+  /// Empties the table and sizes it for @p expected entries (at most half full).
+  void reset(std::size_t expected) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * expected) capacity *= 2;
+    keys_.assign(capacity, kEmpty);
+    values_.resize(capacity);
+    mask_ = capacity - 1;
+    shift_ = 64U - static_cast<unsigned>(std::countr_zero(capacity));
+    size_ = 0;
+  }
+  /// The value of @p key, inserted as @p initial when absent; the bool says whether it was.
+  std::pair<Value*, bool> try_emplace(std::uint64_t key, const Value& initial) {
+    if (2 * (size_ + 1) > keys_.size()) grow();
+    std::size_t slot = hash(key) & mask_;
+    while (keys_[slot] != kEmpty && keys_[slot] != key) slot = (slot + 1) & mask_;
+    if (keys_[slot] == key) return {&values_[slot], false};
+    keys_[slot] = key;
+    values_[slot] = initial;
+    ++size_;
+    return {&values_[slot], true};
+  }
+  /// The value of @p key, or nullptr.
+  [[nodiscard]] const Value* find(std::uint64_t key) const noexcept {
+    if (keys_.empty()) return nullptr;
+    for (std::size_t slot = hash(key) & mask_;; slot = (slot + 1) & mask_) {
+      if (keys_[slot] == key) return &values_[slot];
+      if (keys_[slot] == kEmpty) return nullptr;
+    }
+  }
+  [[nodiscard]] bool empty() const noexcept { return size_ == 0; }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // pack_key never sets bit 63
+  // Fibonacci hashing: the top bits of the product depend on all bits of the key.
+  [[nodiscard]] std::size_t hash(std::uint64_t key) const noexcept { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> shift_); }
+  void grow() {
+    std::vector<std::uint64_t> keys = std::move(keys_);
+    std::vector<Value> values = std::move(values_);
+    reset(std::max<std::size_t>(16, keys.size()));
+    for (std::size_t k = 0; k < keys.size(); ++k)
+      if (keys[k] != kEmpty) (void)try_emplace(keys[k], values[k]);
+  }
+  std::vector<std::uint64_t> keys_;
+  std::vector<Value> values_;
+  std::size_t mask_ = 0;
+  unsigned shift_ = 63;
+  std::size_t size_ = 0;
+};
 
 /// Finds the leaf that contains a position given at some level.
 class LeafIndex {
@@ -61,7 +160,7 @@ class LeafIndex {
   void touching(const Leaves& leaves, std::int32_t index, std::vector<std::int32_t>& out) const;
 
  private:
-  std::vector<std::unordered_map<std::uint64_t, std::int32_t>> by_level_;
+  std::vector<FlatTable<std::int32_t>> by_level_;
 };
 
 /// Unions planar navigable leaves that connect (Algorithm 1), lets sparse leaves adopt the plane of
@@ -83,7 +182,7 @@ class ObstacleColumns {
   [[nodiscard]] bool blocks(const Eigen::Vector2i& column, double z, double max_step, double robot_height) const;
 
  private:
-  std::unordered_map<std::uint64_t, std::pair<double, double>> extent_;  // lowest, highest cell mean z
+  FlatTable<std::pair<double, double>> extent_;  // lowest, highest cell mean z
 };
 
 /// The leaf's square on its plane (Fig. 4's patch), cut to the x-y footprint of its cells that are
@@ -96,3 +195,14 @@ class ObstacleColumns {
 }
 
 }  // namespace planemap::navigable_detail
+
+namespace planemap {
+
+/// What NavigableSpaceWorkspace keeps.
+struct NavigableSpaceWorkspace::Buffers {
+  navigable_detail::Leaves leaves;
+  navigable_detail::LeafScratch leaf_scratch;
+  navigable_detail::MeshScratch mesh_scratch;
+};
+
+}  // namespace planemap

@@ -1,0 +1,226 @@
+// The obstacle mesh without the global Delaunay triangulation: the facets delaunay_surface_mesh()
+// keeps are exactly the short, not too thin triangles whose open diametral ball holds no other
+// point (a Gabriel triangle is a Delaunay facet), and those are found from each point's
+// neighbours within the edge bound.
+//
+// Why the neighbours suffice: a point inside the diametral ball (centre c, radius R) of a triangle
+// whose largest angle is at most 90 deg is within R sqrt(2) of one of its vertices, and such a
+// triangle with edges <= max_edge has R <= max_edge / sqrt(3), so that point is a neighbour
+// (<= 0.82 max_edge) of a vertex. A point of a ball of radius R <= max_edge / 2 is within 2 R of
+// every vertex: a neighbour of the first one. Only the balls of obtuse triangles reach farther
+// than the neighbours: those are checked against the grid cells they overlap.
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "navigable/navigable_detail.hpp"
+#include "planemap/error.hpp"
+
+namespace planemap {
+namespace navigable_detail {
+namespace {
+
+using Scratch = MeshScratch;
+
+bool cell_less(const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+  if (a.x() != b.x()) return a.x() < b.x();
+  if (a.y() != b.y()) return a.y() < b.y();
+  return a.z() < b.z();
+}
+
+Eigen::Vector3i cell_of(const Scratch& s, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d c = ((p - s.lower) / s.cell).array().floor();
+  return c.cast<int>();
+}
+
+// The points, centred, sorted by grid cell (x, then y, then z: the cells z0..z1 of one x-y column
+// are one run) and by input index within a cell. Cells are at least max_edge wide, wider where
+// the points spread over more than 2^29 of them.
+void sort_by_cell(const std::vector<Eigen::Vector3d>& input, double max_edge, Scratch& s) {
+  Eigen::Vector3d lo = input[0], hi = input[0], centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : input) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    centre += p;
+  }
+  centre /= static_cast<double>(input.size());
+  s.lower = lo - centre;
+  s.extent = (hi - lo).maxCoeff();
+  s.cell = std::max(max_edge, s.extent / static_cast<double>(1 << 29));
+  s.order.clear();
+  for (std::uint32_t i = 0; i < input.size(); ++i) s.order.push_back({cell_of(s, input[i] - centre), i});
+  std::sort(s.order.begin(), s.order.end(), [](const CellPoint& a, const CellPoint& b) {
+    return cell_less(a.cell, b.cell) || (a.cell == b.cell && a.input < b.input);
+  });
+  s.points.clear();
+  s.cells.clear();
+  for (const CellPoint& o : s.order) {
+    s.points.push_back(input[o.input] - centre);
+    s.cells.push_back(o.cell);
+  }
+}
+
+// Per point (in sorted order), its neighbours within max_edge, ascending (CSR). The 9 columns
+// around a cell are swept with one cursor each: they move forward only, as the cells do. A point
+// equal to one of a lower input index is a duplicate: no neighbours, nobody's neighbour.
+void find_neighbours(Scratch& s, double max_edge) {
+  const auto n = static_cast<std::uint32_t>(s.points.size());
+  const double max_sq = max_edge * max_edge;
+  std::array<std::uint32_t, 9> cursor{};
+  s.duplicate.assign(n, 0);
+  s.begin.assign(n + 1, 0);
+  s.neighbours.clear();
+  for (std::uint32_t m = 0; m < n; ++m) {
+    const Eigen::Vector3i& c = s.cells[m];
+    for (int d = 0; d < 9; ++d) {
+      const Eigen::Vector3i low(c.x() + d / 3 - 1, c.y() + d % 3 - 1, c.z() - 1), high(low.x(), low.y(), c.z() + 1);
+      std::uint32_t& t = cursor[static_cast<std::size_t>(d)];
+      while (t < n && cell_less(s.cells[t], low)) ++t;
+      for (std::uint32_t j = t; j < n && !cell_less(high, s.cells[j]); ++j) {
+        const double dist = (s.points[j] - s.points[m]).squaredNorm();
+        if (j == m || dist > max_sq) continue;
+        if (dist == 0.0 && s.order[j].input < s.order[m].input) s.duplicate[m] = 1;
+        if (dist > 0.0) s.neighbours.push_back(j);
+      }
+    }
+    if (s.duplicate[m]) s.neighbours.resize(s.begin[m]);
+    s.begin[m + 1] = static_cast<std::uint32_t>(s.neighbours.size());
+  }
+}
+
+// Duplicates out of the neighbour lists: they lie on every ball through their twin, never inside.
+void drop_duplicates(Scratch& s) {
+  const auto n = static_cast<std::uint32_t>(s.points.size());
+  std::size_t out = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t b = s.begin[i], e = s.begin[i + 1];
+    s.begin[i] = static_cast<std::uint32_t>(out);
+    for (std::uint32_t k = b; k < e; ++k)
+      if (!s.duplicate[s.neighbours[k]]) s.neighbours[out++] = s.neighbours[k];
+  }
+  s.begin[n] = static_cast<std::uint32_t>(out);
+  s.neighbours.resize(out);
+  // Their coordinates beside them, for the ball tests' contiguous scans.
+  s.neighbour_xyz.resize(3 * out);
+  for (std::size_t k = 0; k < out; ++k)
+    for (int a = 0; a < 3; ++a) s.neighbour_xyz[3 * k + static_cast<std::size_t>(a)] = s.points[s.neighbours[k]][a];
+}
+
+// A triangle's diametral ball: its circumcircle's centre (in its plane) and radius.
+struct Ball {
+  Eigen::Vector3d centre;
+  double radius_sq = 0.0;
+};
+
+// Whether a point other than the vertices lies strictly inside the ball; among the first vertex's
+// neighbours when the ball is small (2 R <= max_edge), else among all three vertices' and, for
+// a ball that reaches past them (@p beyond), in every grid column it overlaps (or among all
+// points, for a ball wider than the cloud or than sqrt(n) columns).
+bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t, const Ball& ball, bool small, bool beyond) {
+  const auto inside = [&](std::uint32_t p) {
+    return p != t[0] && p != t[1] && p != t[2] && !s.duplicate[p] && (s.points[p] - ball.centre).squaredNorm() < ball.radius_sq;
+  };
+  // The vertices' neighbours (no duplicates there): every one tested, without branches.
+  for (std::size_t vertex = 0; vertex < (small ? 1U : 3U); ++vertex) {
+    const std::uint32_t v = t[vertex];
+    bool any = false;
+    const double* xyz = s.neighbour_xyz.data();
+    for (std::uint32_t k = s.begin[v]; k < s.begin[v + 1]; ++k) {
+      const double dx = xyz[3 * k] - ball.centre.x(), dy = xyz[3 * k + 1] - ball.centre.y(), dz = xyz[3 * k + 2] - ball.centre.z();
+      const std::uint32_t p = s.neighbours[k];
+      any |= (dx * dx + dy * dy + dz * dz < ball.radius_sq) & (p != t[0]) & (p != t[1]) & (p != t[2]);
+    }
+    if (any) return true;
+  }
+  if (!beyond) return false;
+  const auto n = static_cast<std::uint32_t>(s.points.size());
+  const double r = std::sqrt(ball.radius_sq), columns = std::pow(2.0 * r / s.cell + 1.0, 2.0);
+  if (r > s.extent || columns > static_cast<double>(n)) {
+    for (std::uint32_t p = 0; p < n; ++p)
+      if (inside(p)) return true;
+    return false;
+  }
+  const Eigen::Vector3i lo = cell_of(s, (ball.centre.array() - r).matrix()), hi = cell_of(s, (ball.centre.array() + r).matrix());
+  for (int x = lo.x(); x <= hi.x(); ++x) {
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      const Eigen::Vector3i first(x, y, lo.z()), last(x, y, hi.z());
+      auto j = static_cast<std::uint32_t>(std::lower_bound(s.cells.begin(), s.cells.end(), first, cell_less) - s.cells.begin());
+      for (; j < n && !cell_less(last, s.cells[j]); ++j)
+        if (inside(j)) return true;
+    }
+  }
+  return false;
+}
+
+// The triangles with point i (sorted order) as their first vertex: pairs j < k of i's later
+// neighbours that are neighbours of each other, with no angle below min_angle and an empty
+// diametral ball; stored with their input indices, ascending.
+void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double min_sin, TriangleMesh& mesh) {
+  const double max_sq = max_edge * max_edge, min_sin_sq = min_sin * min_sin;
+  const Eigen::Vector3d& a = s.points[i];
+  for (std::uint32_t x = s.begin[i]; x < s.begin[i + 1]; ++x) {
+    const std::uint32_t j = s.neighbours[x];
+    if (j < i) continue;
+    for (std::uint32_t y = x + 1; y < s.begin[i + 1]; ++y) {
+      const std::uint32_t k = s.neighbours[y];
+      const Eigen::Vector3d ab = s.points[j] - a, ac = s.points[k] - a;
+      const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm(), bc2 = (ac - ab).squaredNorm();
+      if (bc2 > max_sq) continue;
+      // Smallest angle from the sides (as delaunay_surface_mesh): sin = 2 area / (two longer
+      // sides), compared squared; n = twice the area along the normal.
+      std::array<double, 3> sq{ab2, bc2, ac2};
+      std::sort(sq.begin(), sq.end());
+      const Eigen::Vector3d n = ab.cross(ac);
+      const double area2 = n.squaredNorm();
+      if (!(area2 >= min_sin_sq * sq[1] * sq[2]) || !(area2 > 0.0)) continue;
+      const Eigen::Vector3d to_centre = (ac2 * n.cross(ab) + ab2 * ac.cross(n)) / (2.0 * area2);
+      const Ball ball{a + to_centre, to_centre.squaredNorm()};
+      const bool small = 4.0 * ball.radius_sq <= max_sq, beyond = !small && sq[2] > sq[0] + sq[1];  // R <= max_edge / 2; obtuse
+      if (ball_holds_a_point(s, {i, j, k}, ball, small, beyond)) continue;
+      std::array<std::int32_t, 3> ids{static_cast<std::int32_t>(s.order[i].input), static_cast<std::int32_t>(s.order[j].input),
+                                      static_cast<std::int32_t>(s.order[k].input)};
+      std::sort(ids.begin(), ids.end());
+      mesh.triangles.push_back(ids);
+    }
+  }
+}
+
+}  // namespace
+
+void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle) {
+  if (!(max_edge > 0.0) || !std::isfinite(max_edge)) {
+    throw InvalidArgument("obstacle mesh: max_edge must be > 0 m, got " + std::to_string(max_edge));
+  }
+  if (!(min_angle >= 0.0) || min_angle >= 60.0) {
+    throw InvalidArgument("obstacle mesh: min_angle_deg must be in [0, 60), got " + std::to_string(min_angle));
+  }
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite()) throw InvalidArgument("obstacle mesh: point " + std::to_string(i) + " is not finite");
+}
+
+TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle, MeshScratch& scratch) {
+  check_mesh_arguments(points, max_edge, min_angle);
+  TriangleMesh mesh;
+  mesh.vertices = points;
+  if (points.size() < 3) return mesh;
+  // 1. Centred points by grid cell (map-frame points may be kilometres from the origin).
+  sort_by_cell(points, max_edge, scratch);
+  // 2. Neighbours within the edge bound, duplicates left out.
+  find_neighbours(scratch, max_edge);
+  drop_duplicates(scratch);
+  // 3. The Gabriel triangles, each from its first vertex in cell order.
+  const double min_sin = std::sin(min_angle * M_PI / 180.0);
+  for (std::uint32_t i = 0; i < scratch.points.size(); ++i)
+    if (!scratch.duplicate[i]) triangles_from(scratch, i, max_edge, min_sin, mesh);
+  return mesh;
+}
+
+}  // namespace navigable_detail
+
+TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg) {
+  navigable_detail::MeshScratch scratch;
+  return navigable_detail::gabriel_surface_mesh(points, max_edge, min_angle_deg, scratch);
+}
+
+}  // namespace planemap
