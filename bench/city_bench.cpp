@@ -24,6 +24,7 @@
 #include "planemap/city_map.hpp"
 #include "planemap/io.hpp"
 #include "planemap/simulate.hpp"
+#include "process_memory.hpp"
 
 namespace {
 
@@ -49,20 +50,7 @@ planemap::Simulation street(int scans, int width) {
   return planemap::simulate(config);
 }
 
-// VmRSS of this process [bytes], from /proc/self/status (0 where there is none).
-double rss_bytes() {
-  std::ifstream in("/proc/self/status");
-  std::string key;
-  while (in >> key) {
-    if (key == "VmRSS:") {
-      double kb = 0.0;
-      in >> kb;
-      return kb * 1024.0;
-    }
-    std::getline(in, key);
-  }
-  return 0.0;
-}
+using planemap::bench::rss_bytes;
 
 void run_scan(benchmark::State& state, const planemap::PointCloud& cloud, const Eigen::Isometry3d& pose) {
   if (cloud.empty()) {
