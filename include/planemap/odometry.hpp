@@ -12,12 +12,11 @@
 ///
 /// Thread rules: one OdometryPipeline per sequence; its methods must not be called concurrently.
 
-#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <span>
-#include <string>
 #include <unordered_map>
 #include <vector>
 
