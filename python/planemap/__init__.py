@@ -18,6 +18,10 @@ Odometry, OdometryConfig, align_scans
     Scan alignment and LIDAR odometry: trajectory and global map.
 extract_planes, PlaneExtractionSettings
     City planes: random plane extraction from the non-ground points of a scan.
+CityMapper, CityConfig, city
+    City maps: ground and facade segments with outlines per scan, fused into a global map.
+mean_shift, MeanShiftSettings
+    Mean Shift clustering of 2D points.
 from_open3d, to_open3d
     Open3D interop (when Open3D is importable).
 
@@ -27,7 +31,23 @@ raise ``OSError`` (``FileNotFoundError`` when missing).
 """
 
 from ._planemap import InputError
-from .city import ExtractedPlane, PlaneExtractionResult, PlaneExtractionSettings, extract_planes
+from .city import (
+    CityConfig,
+    CityMapper,
+    CityMergeSettings,
+    CityOutlineSettings,
+    CityResult,
+    CityScanResult,
+    ExtractedPlane,
+    MeanShiftResult,
+    MeanShiftSettings,
+    PlaneExtractionResult,
+    PlaneExtractionSettings,
+    SegmentationSettings,
+    city,
+    extract_planes,
+    mean_shift,
+)
 from .cloud import Cloud, read_cloud, write_cloud
 from .ground import GroundCell, GroundResult, GroundSettings, RingRecoverySettings, segment_ground
 from .interop import from_open3d, to_open3d
@@ -63,10 +83,13 @@ InputError.__doc__ = ("Unusable input data (truncated or malformed file, NaN whe
 __version__ = "0.1.0"
 
 __all__ = [
-    "BoxFilterConfig", "Cloud", "ConcaveHullSettings", "ConvexDecompositionSettings", "ExtractedPlane", "Face",
-    "FlyingPointFilterConfig", "GroundCell", "GroundResult", "GroundSettings", "InputError",
-    "DescriptorMatchSettings", "IcpSettings", "NavigableConfig", "NavigableResult", "OccupancyMapConfig", "Odometry",
-    "OdometryConfig", "OdometryStep", "RansacSettings", "VoxelGeometrySettings", "align_scans", "PlaneExtractionResult", "PlaneExtractionSettings", "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline",
-    "RegionResult", "RingRecoverySettings", "SCENES", "SENSORS", "Scan", "Simulation", "from_open3d",
-    "extract_planes", "navigable", "read_cloud", "segment_ground", "simulate", "to_open3d", "write_cloud",
+    "BoxFilterConfig", "CityConfig", "CityMapper", "CityMergeSettings", "CityOutlineSettings", "CityResult",
+    "CityScanResult", "Cloud", "ConcaveHullSettings", "ConvexDecompositionSettings", "DescriptorMatchSettings",
+    "ExtractedPlane", "Face", "FlyingPointFilterConfig", "GroundCell", "GroundResult", "GroundSettings", "IcpSettings",
+    "InputError", "MeanShiftResult", "MeanShiftSettings", "NavigableConfig", "NavigableResult", "OccupancyMapConfig",
+    "Odometry", "OdometryConfig", "OdometryStep", "PlaneExtractionResult", "PlaneExtractionSettings", "RansacSettings",
+    "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline", "RegionResult", "RingRecoverySettings", "SCENES",
+    "SENSORS", "Scan", "SegmentationSettings", "Simulation", "VoxelGeometrySettings", "align_scans", "city",
+    "extract_planes", "from_open3d", "mean_shift", "navigable", "read_cloud", "segment_ground", "simulate",
+    "to_open3d", "write_cloud",
 ]

@@ -214,6 +214,9 @@ def segment_ground(
     if settings is not None and not isinstance(settings, GroundSettings):
         raise TypeError(f"settings: expected a planemap.GroundSettings, got {type(settings).__name__}")
     settings = settings if settings is not None else GroundSettings()
-    raw = _planemap.segment_ground(native_or_array(points), settings.to_dict(), sensor_pose, rings)
+    return _ground_result(_planemap.segment_ground(native_or_array(points), settings.to_dict(), sensor_pose, rings))
+
+
+def _ground_result(raw: dict) -> GroundResult:
     cells = [GroundCell(**c) for c in raw["cells"]]
     return GroundResult(raw["mask"], raw["method"], cells, raw["ring_plane"])

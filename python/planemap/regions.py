@@ -275,7 +275,8 @@ class Region:
     id : int
         Stable across incremental updates.
     kind : str
-        ``"plane"``.
+        ``"plane"`` (:class:`RegionPipeline`, and a city map's plane segments), ``"navigable"``
+        (:func:`navigable`) or ``"ground"`` (a city map's ground segments).
     normal : numpy.ndarray
         (3,) unit normal.
     offset : float

@@ -9,12 +9,15 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "convert.hpp"
+#include "planemap/city_map.hpp"
 #include "planemap/error.hpp"
 #include "planemap/ground_segmentation.hpp"
 #include "planemap/io.hpp"
+#include "planemap/mean_shift.hpp"
 #include "planemap/navigable_space.hpp"
 #include "planemap/odometry.hpp"
 #include "planemap/planar_region_pipeline.hpp"
@@ -116,6 +119,45 @@ py::dict odometry_step_to_dict(const OdometryStep& step) {
   ms["map_update"] = t.map_update_ms;
   ms["total"] = t.total_ms();
   out["timings_ms"] = ms;
+  return out;
+}
+
+// A ground segmentation as a dict: mask (bool per point), method, cells, ring_plane.
+py::dict ground_to_dict(const GroundSegmentation& g) {
+  py::array_t<bool> mask(static_cast<py::ssize_t>(g.is_ground.size()));
+  auto mm = mask.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < g.is_ground.size(); ++i) mm(static_cast<py::ssize_t>(i)) = g.is_ground[i] != 0;
+  py::list cells;
+  for (const GroundCell& cell : g.cells) {
+    py::dict c;
+    c["r0"] = cell.r0;
+    c["r1"] = cell.r1;
+    c["a0"] = cell.a0;
+    c["a1"] = cell.a1;
+    c["normal"] = vector_to_array(cell.plane.normal);
+    c["offset"] = cell.plane.offset;
+    c["fitted"] = cell.fitted;
+    c["num_points"] = cell.num_points;
+    cells.append(c);
+  }
+  py::dict out;
+  out["mask"] = mask;
+  out["method"] = ground_method_name(g.method);
+  out["cells"] = cells;
+  if (g.ring_fit.valid) {
+    out["ring_plane"] = py::make_tuple(vector_to_array(g.ring_fit.plane.normal), g.ring_fit.plane.offset);
+  } else {
+    out["ring_plane"] = py::none();
+  }
+  return out;
+}
+
+// One city scan as a dict: the local map (regions, frame, timings_ms), labels, obstacles, ground.
+py::dict city_scan_to_dict(CityScanResult&& result) {
+  py::dict out = document_to_dict(result.local);
+  out["labels"] = vector_to_numpy(std::move(result.labels));
+  out["obstacles"] = vector_to_numpy(std::move(result.obstacles));
+  out["ground"] = ground_to_dict(result.ground);
   return out;
 }
 
@@ -471,32 +513,94 @@ PYBIND11_MODULE(_planemap, m) {
           py::gil_scoped_release release;
           g = segment_ground(cloud, s);
         }
-        py::array_t<bool> mask(static_cast<py::ssize_t>(g.is_ground.size()));
-        auto mm = mask.mutable_unchecked<1>();
-        for (std::size_t i = 0; i < g.is_ground.size(); ++i) mm(static_cast<py::ssize_t>(i)) = g.is_ground[i] != 0;
-        py::list cells;
-        for (const GroundCell& cell : g.cells) {
-          py::dict c;
-          c["r0"] = cell.r0;
-          c["r1"] = cell.r1;
-          c["a0"] = cell.a0;
-          c["a1"] = cell.a1;
-          c["normal"] = vector_to_array(cell.plane.normal);
-          c["offset"] = cell.plane.offset;
-          c["fitted"] = cell.fitted;
-          c["num_points"] = cell.num_points;
-          cells.append(c);
-        }
-        py::dict out;
-        out["mask"] = mask;
-        out["method"] = ground_method_name(g.method);
-        out["cells"] = cells;
-        if (g.ring_fit.valid) {
-          out["ring_plane"] = py::make_tuple(vector_to_array(g.ring_fit.plane.normal), g.ring_fit.plane.offset);
-        } else {
-          out["ring_plane"] = py::none();
-        }
-        return out;
+        return ground_to_dict(g);
       },
       py::arg("points"), py::arg("settings"), py::arg("sensor_pose") = py::none(), py::arg("rings") = py::none());
+
+  m.def("default_mean_shift_settings", [] { return mean_shift_settings_to_dict(MeanShiftSettings{}); });
+  m.def(
+      "check_mean_shift_settings",
+      [](const py::dict& values) { return mean_shift_settings_to_dict(mean_shift_settings_from_dict(values)); },
+      py::arg("settings"));
+  m.def(
+      "mean_shift",
+      [](const py::object& points, const py::dict& settings) {
+        const auto array = py::array_t<double, py::array::forcecast>::ensure(points);
+        if (!array) throw py::value_error("points: expected an (N, 2) array of numbers");
+        if (array.ndim() != 2 || array.shape(1) != 2) {
+          std::string shape;
+          for (py::ssize_t d = 0; d < array.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(array.shape(d));
+          throw py::value_error("points: expected an (N, 2) array of numbers, got shape (" + shape + ")");
+        }
+        const MeanShiftSettings s = mean_shift_settings_from_dict(settings);
+        std::vector<Eigen::Vector2d> xy(static_cast<std::size_t>(array.shape(0)));
+        const auto a = array.unchecked<2>();
+        for (py::ssize_t i = 0; i < array.shape(0); ++i) xy[static_cast<std::size_t>(i)] = Eigen::Vector2d(a(i, 0), a(i, 1));
+        MeanShiftResult result;
+        {
+          py::gil_scoped_release release;
+          result = mean_shift(xy, s);
+        }
+        const auto k = static_cast<py::ssize_t>(result.modes.size());
+        py::array_t<double> modes({k, py::ssize_t{2}});
+        auto mm = modes.mutable_unchecked<2>();
+        for (py::ssize_t i = 0; i < k; ++i)
+          for (py::ssize_t j = 0; j < 2; ++j) mm(i, j) = result.modes[static_cast<std::size_t>(i)][j];
+        py::dict out;
+        out["modes"] = modes;
+        out["cluster_sizes"] = vector_to_numpy(std::move(result.cluster_sizes));
+        out["labels"] = vector_to_numpy(std::move(result.labels));
+        return out;
+      },
+      py::arg("points"), py::arg("settings"));
+
+  m.def("default_city_config", [] { return city_config_to_dict(CityMapConfig{}); });
+  m.def(
+      "check_city_config", [](const py::dict& values) { return city_config_to_dict(city_config_from_dict(values)); },
+      py::arg("config"));
+  py::class_<CityMapper>(m, "CityMapper")
+      .def(py::init([](const py::dict& config) { return std::make_unique<CityMapper>(city_config_from_dict(config)); }),
+           py::arg("config"))
+      .def(
+          "update",
+          [](CityMapper& mapper, const py::object& points, const py::object& sensor_pose, const py::object& T_map_sensor) {
+            const CloudArgument argument(points, sensor_pose, NanPolicy::kAllow);
+            std::optional<Eigen::Isometry3d> T;
+            if (!T_map_sensor.is_none()) T = pose_from_object(T_map_sensor, "T_map_sensor");
+            CityScanResult result;
+            {
+              py::gil_scoped_release release;
+              result = T ? mapper.update(argument.cloud(), *T) : mapper.update(argument.cloud());
+            }
+            return city_scan_to_dict(std::move(result));
+          },
+          py::arg("points"), py::arg("sensor_pose") = py::none(), py::arg("T_map_sensor") = py::none())
+      .def("global_map",
+           [](const CityMapper& mapper) {
+             RegionsDocument document;
+             {
+               py::gil_scoped_release release;
+               document = mapper.global_map();
+             }
+             return document_to_dict(document);
+           })
+      .def("current_id", &CityMapper::current_id, py::arg("id"))
+      .def(
+          "current_ids",
+          [](const CityMapper& mapper, const py::object& labels) {
+            const auto array = py::array_t<std::int32_t, py::array::forcecast>::ensure(labels);
+            if (!array || array.ndim() != 1) throw py::value_error("labels: expected a 1-D array of region ids");
+            std::vector<std::int32_t> out(static_cast<std::size_t>(array.shape(0)));
+            const auto a = array.unchecked<1>();
+            for (py::ssize_t i = 0; i < array.shape(0); ++i) {
+              const std::int32_t id = a(i);
+              out[static_cast<std::size_t>(i)] = id < 0 ? id : mapper.current_id(id);
+            }
+            return vector_to_numpy(std::move(out));
+          },
+          py::arg("labels"))
+      .def_property_readonly("num_scans", &CityMapper::num_scans)
+      .def_property_readonly("num_segments", &CityMapper::num_segments)
+      .def_property_readonly("memory_bytes", &CityMapper::memory_bytes)
+      .def_property_readonly("config", [](const CityMapper& mapper) { return city_config_to_dict(mapper.config()); });
 }

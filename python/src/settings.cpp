@@ -20,6 +20,13 @@ NormalMode normal_mode_parse(const std::string& name, const std::string& where) 
   throw py::value_error(where + ": unknown normal mode '" + name + "' (ransac | pca)");
 }
 
+std::string kernel_name(MeanShiftKernel kernel) { return kernel == MeanShiftKernel::kGaussian ? "gaussian" : "flat"; }
+MeanShiftKernel kernel_parse(const std::string& name, const std::string& where) {
+  if (name == "flat") return MeanShiftKernel::kFlat;
+  if (name == "gaussian") return MeanShiftKernel::kGaussian;
+  throw py::value_error(where + ": unknown Mean Shift kernel '" + name + "' (flat | gaussian)");
+}
+
 GroundMethod ground_method_parse(const std::string& name, const std::string& where) {
   for (const GroundMethod m : {GroundMethod::kAuto, GroundMethod::kPiecewise, GroundMethod::kRingPlane, GroundMethod::kGrid})
     if (ground_method_name(m) == name) return m;
@@ -37,6 +44,7 @@ class ToDict {
     if constexpr (std::is_same_v<T, Eigen::Vector3d>) out_[name] = py::make_tuple(value.x(), value.y(), value.z());
     else if constexpr (std::is_same_v<T, NormalMode>) out_[name] = normal_mode_name(value);
     else if constexpr (std::is_same_v<T, GroundMethod>) out_[name] = ground_method_name(value);
+    else if constexpr (std::is_same_v<T, MeanShiftKernel>) out_[name] = kernel_name(value);
     else out_[name] = value;
   }
   void section(const char* name, const std::function<void(ToDict&)>& members) {
@@ -96,10 +104,14 @@ class FromDict {
       } catch (const py::cast_error&) {
         throw wrong("a list of numbers");
       }
-    } else if constexpr (std::is_same_v<T, NormalMode> || std::is_same_v<T, GroundMethod>) {
+    } else if constexpr (std::is_same_v<T, NormalMode> || std::is_same_v<T, GroundMethod> ||
+                         std::is_same_v<T, MeanShiftKernel>) {
       if (!py::isinstance<py::str>(item)) throw wrong("a name");
       if constexpr (std::is_same_v<T, NormalMode>) value = normal_mode_parse(item.cast<std::string>(), where);
-      else value = ground_method_parse(item.cast<std::string>(), where);
+      else if constexpr (std::is_same_v<T, GroundMethod>) value = ground_method_parse(item.cast<std::string>(), where);
+      else value = kernel_parse(item.cast<std::string>(), where);
+    } else {
+      static_assert(!sizeof(T), "FromDict: a member type without a conversion");
     }
   }
   void section(const char* name, const std::function<void(FromDict&)>& members) {
@@ -317,6 +329,46 @@ void visit(V& v, PlaneExtractionSettings& c) {
   v.field("seed", c.seed);
 }
 
+template <typename V>
+void visit(V& v, MeanShiftSettings& c) {
+  v.field("bandwidth", c.bandwidth);
+  v.field("kernel", c.kernel);
+  v.field("merge_fraction", c.merge_fraction);
+  v.field("min_saddle_ratio", c.min_saddle_ratio);
+  v.field("convergence_fraction", c.convergence_fraction);
+  v.field("max_iterations", c.max_iterations);
+  v.field("max_cells", c.max_cells);
+}
+
+template <typename V>
+void visit(V& v, SegmentationSettings& c) {
+  v.section("mean_shift", [&](V& s) { visit(s, c.mean_shift); });
+  v.field("min_segment_points", c.min_segment_points);
+}
+
+template <typename V>
+void visit(V& v, CityMapConfig& c) {
+  v.section("ground", [&](V& s) { visit(s, c.ground); });
+  v.section("planes", [&](V& s) { visit(s, c.planes); });
+  v.section("segments", [&](V& s) { visit(s, c.segments); });
+  v.section("ground_planes", [&](V& s) { visit(s, c.ground_planes); });
+  v.section("ground_segments", [&](V& s) { visit(s, c.ground_segments); });
+  v.field("ground_sample_stride", c.ground_sample_stride);
+  v.section("outline", [&](V& s) {
+    s.field("segment_cell_m", c.outline.segment_cell_m);
+    s.field("ground_cell_m", c.outline.ground_cell_m);
+    s.field("alpha_cells", c.outline.alpha_cells);
+    s.field("simplify_cells", c.outline.simplify_cells);
+    s.field("concavity_tolerance_m", c.outline.concavity_tolerance_m);
+    s.field("min_cells", c.outline.min_cells);
+  });
+  v.section("merge", [&](V& s) {
+    s.field("max_angle_deg", c.merge.max_angle_deg);
+    s.field("max_offset_m", c.merge.max_offset_m);
+    s.field("max_gap_m", c.merge.max_gap_m);
+  });
+}
+
 template <typename Config>
 py::dict to_dict(Config config) {
   py::dict out;
@@ -379,6 +431,22 @@ py::dict plane_settings_to_dict(const PlaneExtractionSettings& settings) { retur
 
 PlaneExtractionSettings plane_settings_from_dict(const py::dict& values) {
   return from_dict<PlaneExtractionSettings>(values);
+}
+
+py::dict mean_shift_settings_to_dict(const MeanShiftSettings& settings) { return to_dict(settings); }
+
+MeanShiftSettings mean_shift_settings_from_dict(const py::dict& values) {
+  MeanShiftSettings settings = from_dict<MeanShiftSettings>(values);
+  settings.validate();
+  return settings;
+}
+
+py::dict city_config_to_dict(const CityMapConfig& config) { return to_dict(config); }
+
+CityMapConfig city_config_from_dict(const py::dict& values) {
+  CityMapConfig config = from_dict<CityMapConfig>(values);
+  config.validate();
+  return config;
 }
 
 }  // namespace planemap::python

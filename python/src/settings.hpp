@@ -6,7 +6,9 @@
 
 #include <string>
 
+#include "planemap/city_map.hpp"
 #include "planemap/ground_segmentation.hpp"
+#include "planemap/mean_shift.hpp"
 #include "planemap/navigable_space.hpp"
 #include "planemap/odometry.hpp"
 #include "planemap/planar_region_pipeline.hpp"
@@ -42,5 +44,18 @@ namespace py = pybind11;
 [[nodiscard]] py::dict plane_settings_to_dict(const PlaneExtractionSettings& settings);
 /// @throws py::value_error for an unknown key or a wrong type.
 [[nodiscard]] PlaneExtractionSettings plane_settings_from_dict(const py::dict& values);
+
+/// Kernel names "flat" | "gaussian".
+[[nodiscard]] py::dict mean_shift_settings_to_dict(const MeanShiftSettings& settings);
+/// The defaults with the keys of @p values applied, then validated.
+/// @throws py::value_error for an unknown key or a wrong type; planemap::InvalidArgument when out of range.
+[[nodiscard]] MeanShiftSettings mean_shift_settings_from_dict(const py::dict& values);
+
+/// Nested like CityMapConfig: ground, planes, segments (mean_shift), ground_planes, ground_segments,
+/// ground_sample_stride, outline, merge.
+[[nodiscard]] py::dict city_config_to_dict(const CityMapConfig& config);
+/// The defaults with the keys of @p values applied, then validated (CityMapConfig::validate()).
+/// @throws py::value_error for an unknown key or a wrong type; planemap::InvalidArgument when out of range.
+[[nodiscard]] CityMapConfig city_config_from_dict(const py::dict& values);
 
 }  // namespace planemap::python
