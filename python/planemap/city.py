@@ -384,7 +384,7 @@ class CityScanResult:
     obstacles : numpy.ndarray
         (M,) uint64: finite points in no region (cars, trees, poles, people), ascending.
     ground : GroundResult
-        Step 1 as it ran (empty for a scan without three finite points).
+        Step 1 as it ran (a mask of length 0 and no cells for a scan without three finite points).
     frame : str
         ``"map"``.
     timings_ms : dict of str to float

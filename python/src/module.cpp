@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -588,12 +589,20 @@ PYBIND11_MODULE(_planemap, m) {
       .def(
           "current_ids",
           [](const CityMapper& mapper, const py::object& labels) {
-            const auto array = py::array_t<std::int32_t, py::array::forcecast>::ensure(labels);
-            if (!array || array.ndim() != 1) throw py::value_error("labels: expected a 1-D array of region ids");
+            const auto raw = py::array::ensure(labels);
+            if (!raw || raw.ndim() != 1 || (raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u')) {
+              throw py::value_error("labels: expected a 1-D array of integer region ids");
+            }
+            const auto array = py::array_t<std::int64_t, py::array::forcecast>::ensure(raw);
             std::vector<std::int32_t> out(static_cast<std::size_t>(array.shape(0)));
             const auto a = array.unchecked<1>();
             for (py::ssize_t i = 0; i < array.shape(0); ++i) {
-              const std::int32_t id = a(i);
+              const std::int64_t value = a(i);
+              if (value < std::numeric_limits<std::int32_t>::min() || value > std::numeric_limits<std::int32_t>::max()) {
+                throw py::value_error("labels: " + std::to_string(value) + " at position " + std::to_string(i) +
+                                      " is not an int32 region id");
+              }
+              const auto id = static_cast<std::int32_t>(value);
               out[static_cast<std::size_t>(i)] = id < 0 ? id : mapper.current_id(id);
             }
             return vector_to_numpy(std::move(out));

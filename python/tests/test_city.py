@@ -129,6 +129,9 @@ def test_city_bad_parameters_raise_value_error_naming_them():
     empty = mapper.add_scan(np.full((5, 3), np.nan))
     assert empty.local == [] and np.array_equal(empty.labels, np.full(5, -1, dtype=np.int32))
     assert mapper.num_scans == 0 and mapper.global_map() == []
+    with pytest.raises(ValueError, match="labels: expected a 1-D array of integer region ids"):
+        mapper.current_ids(np.array([0.5, 1.0]))
+    np.testing.assert_array_equal(mapper.current_ids(np.array([-1, 7])), [-1, 7])  # unknown ids stay as they are
 
 
 def test_city_equals_cli(drive, cli, tmp_path):
