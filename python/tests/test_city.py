@@ -2,6 +2,7 @@
 (planemap.CityMapper, planemap.city: same regions and labels as `planemap city`, defaults equal to C++,
 errors as ValueError); Mean Shift on known clusters."""
 
+import dataclasses
 import json
 import subprocess
 
@@ -90,6 +91,24 @@ def test_city_config_defaults_match_cpp():
     assert config.ground_planes.inlier_distance == 0.05 and config.ground_planes.min_inliers == 200
     assert config.ground_segments.mean_shift.bandwidth == 2.0 and config.ground_segments.min_segment_points == 50
     assert planemap.CityMapper(config).config.to_dict() == config.to_dict()
+
+
+def test_city_config_round_trips_through_cpp_and_is_documented():
+    config = planemap.CityConfig(ground_sample_stride=2)
+    config.ground.method = "grid"
+    config.segments.mean_shift.kernel = "gaussian"
+    config.segments.mean_shift.max_cells = 1000
+    config.merge.max_gap_m = 1.5
+    config.outline.min_cells = 6
+    assert _planemap.check_city_config(config.to_dict()) == config.to_dict()
+    assert _planemap.check_city_config({"merge": {"max_gap_m": 1.5}})["merge"]["max_gap_m"] == 1.5
+    with pytest.raises(ValueError, match=r"merge\.max_gap: unknown parameter"):
+        _planemap.check_city_config({"merge": {"max_gap": 1.5}})
+    for cls in (planemap.CityConfig, planemap.CityOutlineSettings, planemap.CityMergeSettings,
+                planemap.SegmentationSettings, planemap.MeanShiftSettings, planemap.CityScanResult,
+                planemap.CityResult, planemap.MeanShiftResult):
+        for f in dataclasses.fields(cls):
+            assert f.name in cls.__doc__, f"{cls.__name__}.{f.name} is not in its docstring"
 
 
 def test_city_bad_parameters_raise_value_error_naming_them():
