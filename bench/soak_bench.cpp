@@ -9,10 +9,12 @@
 // by the box filter as in `planemap demo`) and sweeps again and again, as a robot waiting at the
 // foot of the terrain does; every 100 scans come from a new seed
 // (new noise, dropouts, flying points). Printed per block of 1000 scans (--block): the median and 95th
-// percentile update time, VmRSS, and the map's occupied cells and regions.
+// percentile update time, the median CPU time, VmRSS, the map's own memory, its occupied cells and
+// the regions.
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -25,6 +27,13 @@
 namespace {
 
 using namespace planemap;
+
+// CPU time of this thread [ms]: on the noisy 2-core machine, less disturbed by other work than wall time.
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -60,9 +69,10 @@ int main(int argc, char** argv) {
   regions.box.min_corner = terrain.min();
   regions.box.max_corner = terrain.max();
   PlanarRegionPipeline pipeline(regions);
-  std::vector<double> block_ms;
+  std::vector<double> block_ms, block_cpu_ms;
   const double rss_start = bench::rss_bytes();
-  std::printf("%8s | %10s %10s | %9s %10s | %10s %8s\n", "scans", "median ms", "p95 ms", "VmRSS MB", "map MB", "occupied", "regions");
+  std::printf("%8s | %10s %10s %10s | %9s %10s | %10s %8s\n", "scans", "median ms", "p95 ms", "median CPU", "VmRSS MB", "map MB",
+              "occupied", "regions");
   for (int done = 0; done < scans;) {
     // The next chunk of sweeps, from its own seed.
     SimulationConfig config;
@@ -72,18 +82,21 @@ int main(int argc, char** argv) {
     config.height = height;
     for (const SimulatedScan& scan : simulate(config).scans) {
       const auto start = std::chrono::steady_clock::now();
+      const double cpu_start = thread_cpu_ms();
       const PlanarRegionResult result = pipeline.update(scan.cloud);
       block_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      block_cpu_ms.push_back(thread_cpu_ms() - cpu_start);
       if (stages) {
         for (const auto& [stage, ms] : result.document.timings_ms) std::printf("%s %.1f ", stage.c_str(), ms);
         std::printf("\n");
       }
       if (++done % block == 0 || done == scans) {
-        std::printf("%8d | %10.2f %10.2f | %9.1f %10.1f | %10zu %8zu\n", done, percentile(block_ms, 0.5), percentile(block_ms, 0.95),
-                    bench::rss_bytes() / 1e6, static_cast<double>(pipeline.map().memory_usage_bytes()) / 1e6,
+        std::printf("%8d | %10.2f %10.2f %10.2f | %9.1f %10.1f | %10zu %8zu\n", done, percentile(block_ms, 0.5), percentile(block_ms, 0.95),
+                    percentile(block_cpu_ms, 0.5), bench::rss_bytes() / 1e6, static_cast<double>(pipeline.map().memory_usage_bytes()) / 1e6,
                     pipeline.map().num_occupied_cells(), result.document.regions.size());
         std::fflush(stdout);
         block_ms.clear();
+        block_cpu_ms.clear();
       }
     }
   }
