@@ -37,7 +37,7 @@ void fit_plane(std::span<const Eigen::Vector3d> points, Eigen::Vector3d& centroi
 }
 
 // Local normal of every point: the plane through it and its nearest neighbours in the voxel.
-std::vector<Eigen::Vector3f> local_normals(const std::vector<Eigen::Vector3d>& points, int neighbors) {
+std::vector<Eigen::Vector3f> local_normals(std::span<const Eigen::Vector3d> points, int neighbors) {
   const std::size_t k = std::min(points.size(), static_cast<std::size_t>(neighbors));
   std::vector<Eigen::Vector3f> normals;
   normals.reserve(points.size());
@@ -139,7 +139,7 @@ void compute_geometry(Voxel& voxel, std::size_t count, const VoxelGeometrySettin
   voxel.planar = false;
   voxel.descriptor.clear();
   if (!voxel.has_plane) return;
-  const std::vector<Eigen::Vector3d> points(voxel.points.begin(), voxel.points.begin() + static_cast<std::ptrdiff_t>(count));
+  const std::span<const Eigen::Vector3d> points(voxel.points.data(), count);
   fit_plane(points, voxel.centroid, voxel.normal, voxel.plane_rms_m);
   voxel.planar = voxel.plane_rms_m < settings.max_plane_rms_m;
   if (!voxel.planar) voxel.descriptor = normal_dot_histogram(local_normals(points, settings.normal_neighbors), settings.histogram_bins);
