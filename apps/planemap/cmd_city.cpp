@@ -1,14 +1,17 @@
 // planemap city: the local and global city map of Velodyne scans (issue 4).
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 
 #include "cli.hpp"
+#include "planemap/atomic_file.hpp"
 #include "planemap/city_map.hpp"
 #include "planemap/error.hpp"
 #include "planemap/io.hpp"
 #include "planemap/poses.hpp"
 #include "planemap/render.hpp"
+#include "planemap/state_file.hpp"
 
 namespace planemap::cli {
 namespace {
@@ -18,6 +21,9 @@ struct CityOptions {
   std::filesystem::path output = "city";
   std::filesystem::path poses;
   bool labels_out = false;
+  std::filesystem::path state;
+  bool resume = false;
+  int checkpoint_every = 20;
 };
 
 // The picture's points: every stride-th point of every scan, in the map frame, with its label.
@@ -68,47 +74,126 @@ void print_city_summary(const RegionsDocument& global, const CityScanResult& las
   std::cout << "\n";
 }
 
-void write_scan_labels(const std::filesystem::path& directory, const CityMapper& mapper,
-                       std::vector<std::vector<std::int32_t>>& labels) {
-  ensure_directory(directory);
-  for (std::size_t s = 0; s < labels.size(); ++s) {
-    for (auto& id : labels[s]) id = id < 0 ? id : mapper.current_id(id);
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06zu.label", s);
-    write_labels(directory / name, labels[s]);
+std::filesystem::path label_file(const std::filesystem::path& output, std::size_t scan) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu.label", scan);
+  return output / "labels" / name;
+}
+
+// Each scan's labels are written as soon as it is mapped, with the ids of that moment; at the end
+// every file is rewritten with the final ids (current_id of a final id is itself, so a run killed
+// while rewriting them and resumed rewrites them again to the same).
+void relabel_scans(const std::filesystem::path& output, const CityMapper& mapper, std::size_t scans) {
+  for (std::size_t s = 0; s < scans; ++s) {
+    std::vector<std::int32_t> labels = read_labels(label_file(output, s));
+    for (auto& id : labels) id = id < 0 ? id : mapper.current_id(id);
+    write_labels(label_file(output, s), labels);
   }
 }
 
+// The run's state: the mapper's, then the CLI's own (the input count it was started with, the
+// inputs done (the mapper does not count scans without 3 finite points), the points read and the
+// picture's points so far).
+constexpr char kCliStateMagic[] = "planemap-city-run\n";
+constexpr char kCliStateEnd[] = "end\n";
+
+struct RunState {
+  std::size_t inputs = 0;
+  std::size_t done = 0;
+  std::size_t points = 0;
+  Picture picture;
+};
+
+void save_run(const std::filesystem::path& file, const CityMapper& mapper, const RunState& run) {
+  write_file_atomically(file, [&](std::ostream& stream) {
+    mapper.save_state(stream);
+    StateWriter out(stream);
+    out.put_text(kCliStateMagic);
+    out.put(static_cast<std::uint64_t>(run.inputs));
+    out.put(static_cast<std::uint64_t>(run.done));
+    out.put(static_cast<std::uint64_t>(run.points));
+    out.put(static_cast<std::uint8_t>(run.picture.has_origin ? 1 : 0));
+    out.put_vector(run.picture.cloud.origin);
+    out.put(static_cast<std::uint64_t>(run.picture.cloud.points.size()));
+    for (const Eigen::Vector3f& p : run.picture.cloud.points)
+      for (int i = 0; i < 3; ++i) out.put(p(i));
+    for (const std::int32_t label : run.picture.labels) out.put(label);
+    out.put_text(kCliStateEnd);
+  });
+}
+
+void load_run(const std::filesystem::path& file, CityMapper& mapper, RunState& run) {
+  std::ifstream stream(file, std::ios::binary);
+  if (!stream) throw InputError(file, "cannot open the city run state");
+  CityMapper restored(mapper.config());
+  restored.load_state(stream, file);
+  StateReader in(stream, file, "city run state");
+  in.expect(kCliStateMagic, "run header");
+  if (const std::uint64_t inputs = in.get<std::uint64_t>("input count"); inputs != run.inputs) {
+    throw InputError(file, "was written for " + std::to_string(inputs) + " inputs, this run has " + std::to_string(run.inputs));
+  }
+  RunState loaded;
+  loaded.inputs = run.inputs;
+  loaded.done = static_cast<std::size_t>(in.get_count("inputs done", run.inputs));
+  loaded.points = static_cast<std::size_t>(in.get<std::uint64_t>("point count"));
+  loaded.picture.stride = run.picture.stride;
+  loaded.picture.has_origin = in.get<std::uint8_t>("picture") != 0;
+  loaded.picture.cloud.origin = in.get_vector("picture origin");
+  const std::uint64_t n = in.get_count("picture points", 1'000'000'000);
+  for (std::uint64_t i = 0; i < n; ++i) {
+    Eigen::Vector3f p;
+    for (int k = 0; k < 3; ++k) p(k) = in.get<float>("picture points");
+    if (!p.allFinite()) throw InputError(file, "non-finite picture point");
+    loaded.picture.cloud.points.push_back(p);
+  }
+  for (std::uint64_t i = 0; i < n; ++i) loaded.picture.labels.push_back(in.get<std::int32_t>("picture labels"));
+  in.expect(kCliStateEnd, "end marker");
+  mapper = std::move(restored);
+  run = std::move(loaded);
+}
+
 void run_city(const CityOptions& options, const Context& context) {
+  if (options.resume && options.state.empty()) throw InvalidArgument("--resume needs --state FILE");
+  if (options.checkpoint_every < 1) throw InvalidArgument("--checkpoint-every must be >= 1");
   const auto start = std::chrono::steady_clock::now();
   const std::vector<Eigen::Isometry3d> poses = read_poses_for_inputs(options.poses, options.inputs.size());
   CityMapper mapper(context.config.city);
   ensure_directory(options.output);
-  Picture picture;
-  picture.stride = std::max<std::size_t>(1, (options.inputs.size() + 1) / 2);  // ~2 scans' worth of points
-  std::vector<std::vector<std::int32_t>> labels;
+  if (options.labels_out) ensure_directory(options.output / "labels");
+  if (!options.state.empty() && options.state.has_parent_path()) ensure_directory(options.state.parent_path());
+  RunState run;
+  run.inputs = options.inputs.size();
+  run.picture.stride = std::max<std::size_t>(1, (options.inputs.size() + 1) / 2);  // ~2 scans' worth of points
+  // Resuming: the saved scans are skipped (their labels are already written).
+  if (options.resume && std::filesystem::exists(options.state)) load_run(options.state, mapper, run);
+  const std::size_t first = run.done;
   CityScanResult last;
-  std::size_t points = 0;
-  Progress progress("city", options.inputs.size(), context.quiet);
-  for (std::size_t s = 0; s < options.inputs.size(); ++s) {
+  Progress progress("city", options.inputs.size() - first, context.quiet);
+  for (std::size_t s = first; s < options.inputs.size(); ++s) {
     const PointCloud scan = read_cloud(options.inputs[s]);
     const Eigen::Isometry3d T_map_sensor = poses.empty() ? scan.sensor_pose : poses[s];
     last = mapper.update(scan, T_map_sensor);
-    add_to_picture(picture, scan, T_map_sensor, last.labels);
-    if (options.labels_out) labels.push_back(last.labels);
-    points += scan.size();
+    add_to_picture(run.picture, scan, T_map_sensor, last.labels);
+    if (options.labels_out) write_labels(label_file(options.output, s), last.labels);
+    run.points += scan.size();
+    run.done = s + 1;
+    if (!options.state.empty() && (s + 1 - first) % static_cast<std::size_t>(options.checkpoint_every) == 0) {
+      save_run(options.state, mapper, run);
+    }
     progress.advance();
   }
+  if (!options.state.empty()) save_run(options.state, mapper, run);
   RegionsDocument global = mapper.global_map();
+  Picture& picture = run.picture;
   for (auto& id : picture.labels) id = id < 0 ? id : mapper.current_id(id);
   write_regions(options.output / "regions.json", global);
-  if (options.labels_out) write_scan_labels(options.output / "labels", mapper, labels);
+  if (options.labels_out) relabel_scans(options.output, mapper, options.inputs.size());
   write_regions_ply(options.output / "city.ply", global);
   write_regions_obj(options.output / "city.obj", global);
   picture.cloud.set_unorganized();
   write_png(options.output / "city.png",
             render_views(picture.cloud, picture.labels, shifted(global, picture.cloud.origin), context.config.render));
-  if (!context.quiet) print_city_summary(global, last, options.inputs.size(), points, elapsed_ms(start));
+  if (!context.quiet) print_city_summary(global, last, options.inputs.size(), run.points, elapsed_ms(start));
 }
 
 }  // namespace
@@ -124,11 +209,16 @@ void add_city_command(CLI::App& app, Context& context) {
                       "KITTI pose file, one T_map_sensor per input (default: each file's VIEWPOINT; KITTI .bin: identity)");
   command->add_flag("--labels-out", options.labels_out,
                     "Write labels/NNNNNN.label per input: int32 region id per point (-1: none), ids of the final map");
+  command->add_option("--state", options.state,
+                      "Save the run's state here every --checkpoint-every scans and at the end");
+  command->add_flag("--resume", options.resume, "Go on from --state (its scans are skipped) instead of starting over");
+  command->add_option("--checkpoint-every", options.checkpoint_every, "Scans between saves of --state")->capture_default_str();
   command->footer(
       "Examples:\n"
       "  planemap city ../shared/data/kitti/000000.bin -o city0\n"
       "  planemap simulate street --sensor velodyne --trajectory --num-scans 20 --step 2 -o street\n"
       "  planemap city street/scan_*.pcd --poses street/poses.txt -o street_city --labels-out\n"
+      "  planemap city kitti/*.bin -o city --state city.state --resume   # after an interruption\n"
       "  planemap --config my.yaml city scans/*.las -o city   # parameters: the city: section of `planemap config`");
   command->callback([&context] { run_city(options, context); });
 }

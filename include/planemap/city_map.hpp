@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <iosfwd>
 #include <map>
 #include <memory>
 #include <vector>
@@ -151,6 +152,20 @@ class CityMapper {
   /// from their sizes and capacities; no allocator overhead).
   [[nodiscard]] std::size_t memory_bytes() const noexcept;
   [[nodiscard]] const CityMapConfig& config() const noexcept;
+
+  /// Saves the global map (every segment with its cells and plane sums, merged ids included) and
+  /// the scan count, so that a long run can be resumed with load_state() and end exactly as an
+  /// uninterrupted run. The file is written atomically.
+  /// @throws OutputError naming the file when it cannot be written.
+  void save_state(const std::filesystem::path& file) const;
+  /// As above, appended to @p out (a caller that saves more beside the map, like the CLI).
+  void save_state(std::ostream& out) const;
+  /// Restores a save_state() file written with the same cell sizes and merge settings.
+  /// @throws InputError naming the file when it is truncated, malformed or from another
+  ///         configuration; the mapper is then unchanged.
+  void load_state(const std::filesystem::path& file);
+  /// As above, from @p in; @p name is the file named in errors.
+  void load_state(std::istream& in, const std::filesystem::path& name);
 
  private:
   struct State;

@@ -6,6 +6,7 @@ global city maps of many scans with poses."""
 from __future__ import annotations
 
 import copy
+import os
 import dataclasses
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional, Sequence, Union
@@ -513,6 +514,21 @@ class CityMapper:
     def memory_bytes(self) -> int:
         """Bytes held by the global map's segments and cells (an estimate from container sizes)."""
         return self._native.memory_bytes
+
+    def save_state(self, path: Union[str, os.PathLike]) -> None:
+        """Writes the global map and the scan count atomically, to go on later with :meth:`load_state`."""
+        self._native.save_state(os.fspath(path))
+
+    def load_state(self, path: Union[str, os.PathLike]) -> None:
+        """Restores a :meth:`save_state` file written with the same cell sizes and merge settings.
+
+        Raises
+        ------
+        InputError
+            Truncated, malformed, or written with another configuration (names the file); the
+            mapper is then unchanged.
+        """
+        self._native.load_state(os.fspath(path))
 
     def __repr__(self) -> str:
         return f"CityMapper(num_scans={self.num_scans}, num_segments={self.num_segments})"

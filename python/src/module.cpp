@@ -611,5 +611,7 @@ PYBIND11_MODULE(_planemap, m) {
       .def_property_readonly("num_scans", &CityMapper::num_scans)
       .def_property_readonly("num_segments", &CityMapper::num_segments)
       .def_property_readonly("memory_bytes", &CityMapper::memory_bytes)
+      .def("save_state", [](const CityMapper& mapper, const std::filesystem::path& file) { mapper.save_state(file); }, py::arg("path"))
+      .def("load_state", [](CityMapper& mapper, const std::filesystem::path& file) { mapper.load_state(file); }, py::arg("path"))
       .def_property_readonly("config", [](const CityMapper& mapper) { return city_config_to_dict(mapper.config()); });
 }

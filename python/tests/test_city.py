@@ -241,3 +241,22 @@ def test_mean_shift_errors():
         planemap.mean_shift(np.zeros((4, 3)))
     with pytest.raises(TypeError):
         planemap.mean_shift(np.zeros((4, 2)), planemap.PlaneExtractionSettings())
+
+
+def test_city_mapper_state_resumes_the_same_map(drive, tmp_path):
+    whole = planemap.CityMapper()
+    for scan in drive.scans:
+        whole.add_scan(scan.cloud, scan.T_world_sensor)
+    first = planemap.CityMapper()
+    first.add_scan(drive.scans[0].cloud, drive.scans[0].T_world_sensor)
+    first.save_state(tmp_path / "city.state")
+    resumed = planemap.CityMapper()
+    resumed.load_state(tmp_path / "city.state")
+    assert resumed.num_scans == 1
+    resumed.add_scan(drive.scans[1].cloud, drive.scans[1].T_world_sensor)
+    assert [r.id for r in resumed.global_map()] == [r.id for r in whole.global_map()]
+    assert [r.area for r in resumed.global_map()] == [r.area for r in whole.global_map()]
+    (tmp_path / "cut.state").write_bytes((tmp_path / "city.state").read_bytes()[:60])
+    with pytest.raises(planemap.InputError, match="cut.state"):
+        resumed.load_state(tmp_path / "cut.state")
+    assert resumed.num_scans == 2

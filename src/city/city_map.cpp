@@ -2,8 +2,10 @@
 #include "planemap/city_map.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -12,9 +14,11 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "planemap/atomic_file.hpp"
 #include "planemap/error.hpp"
 #include "planemap/plane_frame.hpp"
 #include "planemap/polygon.hpp"
+#include "planemap/state_file.hpp"
 
 namespace planemap {
 namespace {
@@ -557,6 +561,141 @@ std::size_t CityMapper::memory_bytes() const noexcept {
     bytes += g.coarse.size() * (sizeof(CellKey) + kNodeOverhead) + g.coarse.bucket_count() * sizeof(void*);
   }
   return bytes;
+}
+
+// ---- saved state --------------------------------------------------------------------------------
+// Format (little endian): "planemap-city-state\n", version u32, the configuration fingerprint (5 f64),
+// scans u64, segments u64; per segment: id i32, ground u8, alive u8, its frame (normal, offset,
+// origin, u, v), box (min, max), sums (anchor, sum, 9 f64 outer, count i64), normal, offset,
+// centroid, cells (u64; per cell u64 key, 2 f64 sum, u32 count) and coarse squares (u64; u64 keys),
+// both in key order; then "end\n". Vectors are 3 f64.
+
+namespace {
+
+constexpr char kStateMagic[] = "planemap-city-state\n";
+constexpr std::uint32_t kStateVersion = 1;
+constexpr char kStateEnd[] = "end\n";
+
+// The settings the saved cells and merges depend on: resuming with others would mix two maps.
+std::array<double, 5> fingerprint(const CityMapConfig& c) {
+  return {c.outline.segment_cell_m, c.outline.ground_cell_m, c.merge.max_gap_m, c.merge.max_angle_deg, c.merge.max_offset_m};
+}
+
+template <typename Key, typename Value>
+std::vector<std::pair<Key, Value>> sorted_entries(const std::unordered_map<Key, Value>& map) {
+  std::vector<std::pair<Key, Value>> entries(map.begin(), map.end());
+  std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return entries;
+}
+
+void put_segment(StateWriter& out, const GlobalSegment& g) {
+  out.put(g.id);
+  out.put(static_cast<std::uint8_t>(g.ground ? 1 : 0));
+  out.put(static_cast<std::uint8_t>(g.alive ? 1 : 0));
+  out.put_vector(g.frame.normal);
+  out.put(g.frame.offset);
+  for (const Eigen::Vector3d& v : {g.frame.origin, g.frame.u, g.frame.v, g.box.min(), g.box.max(), g.sums.anchor, g.sums.sum})
+    out.put_vector(v);
+  for (int i = 0; i < 9; ++i) out.put(g.sums.outer(i));
+  out.put(g.sums.count);
+  out.put_vector(g.normal);
+  out.put(g.offset);
+  out.put_vector(g.centroid);
+  out.put(static_cast<std::uint64_t>(g.cells.size()));
+  for (const auto& [key, cell] : sorted_entries(g.cells)) {
+    out.put(key);
+    out.put(cell.sum.x());
+    out.put(cell.sum.y());
+    out.put(cell.count);
+  }
+  std::vector<CellKey> coarse(g.coarse.begin(), g.coarse.end());
+  std::sort(coarse.begin(), coarse.end());
+  out.put(static_cast<std::uint64_t>(coarse.size()));
+  for (const CellKey key : coarse) out.put(key);
+}
+
+GlobalSegment get_segment(StateReader& in, std::size_t index) {
+  GlobalSegment g;
+  g.id = in.get<std::int32_t>("segment id");
+  g.ground = in.get<std::uint8_t>("segment kind") != 0;
+  g.alive = in.get<std::uint8_t>("segment kind") != 0;
+  // A live segment has its own index as id; a merged one leads to an older segment.
+  if (g.alive ? g.id != static_cast<std::int32_t>(index) : (g.id < 0 || static_cast<std::size_t>(g.id) >= index)) {
+    throw InputError(in.file(), "segment " + std::to_string(index) + " has the impossible id " + std::to_string(g.id));
+  }
+  g.frame.normal = in.get_vector("segment frame");
+  g.frame.offset = in.get_finite("segment frame");
+  g.frame.origin = in.get_vector("segment frame");
+  g.frame.u = in.get_vector("segment frame");
+  g.frame.v = in.get_vector("segment frame");
+  const Eigen::Vector3d box_min = in.get_vector("segment box");
+  const Eigen::Vector3d box_max = in.get_vector("segment box");
+  g.box = Eigen::AlignedBox3d(box_min, box_max);
+  g.sums.anchor = in.get_vector("segment sums");
+  g.sums.sum = in.get_vector("segment sums");
+  for (int i = 0; i < 9; ++i) g.sums.outer(i) = in.get_finite("segment sums");
+  g.sums.count = in.get<std::int64_t>("segment sums");
+  g.normal = in.get_vector("segment plane");
+  g.offset = in.get_finite("segment plane");
+  g.centroid = in.get_vector("segment plane");
+  const std::uint64_t cells = in.get_count("segment cells", 1'000'000'000);
+  for (std::uint64_t c = 0; c < cells; ++c) {
+    const auto key = in.get<CellKey>("segment cells");
+    Cell cell;
+    cell.sum.x() = in.get_finite("segment cells");
+    cell.sum.y() = in.get_finite("segment cells");
+    cell.count = in.get<std::uint32_t>("segment cells");
+    if (cell.count == 0 || !g.cells.emplace(key, cell).second) throw InputError(in.file(), "an empty or repeated cell in segment " + std::to_string(index));
+  }
+  const std::uint64_t coarse = in.get_count("segment squares", 1'000'000'000);
+  for (std::uint64_t c = 0; c < coarse; ++c) g.coarse.insert(in.get<CellKey>("segment squares"));
+  return g;
+}
+
+}  // namespace
+
+void CityMapper::save_state(const std::filesystem::path& file) const {
+  write_file_atomically(file, [this](std::ostream& out) { save_state(out); });
+}
+
+void CityMapper::save_state(std::ostream& stream) const {
+  StateWriter out(stream);
+  out.put_text(kStateMagic);
+  out.put(kStateVersion);
+  for (const double v : fingerprint(state_->config)) out.put(v);
+  out.put(static_cast<std::uint64_t>(state_->num_scans));
+  out.put(static_cast<std::uint64_t>(state_->segments.size()));
+  for (const GlobalSegment& g : state_->segments) put_segment(out, g);
+  out.put_text(kStateEnd);
+}
+
+void CityMapper::load_state(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file, "cannot open the city map state");
+  load_state(in, file);
+}
+
+void CityMapper::load_state(std::istream& stream, const std::filesystem::path& name) {
+  StateReader in(stream, name, "city map state");
+  // Header: magic, version, and the configuration the state was written with.
+  in.expect(kStateMagic, "header");
+  if (const auto version = in.get<std::uint32_t>("version"); version != kStateVersion) {
+    throw InputError(name, "city map state version " + std::to_string(version) + ", this build reads " + std::to_string(kStateVersion));
+  }
+  for (const double expected : fingerprint(state_->config)) {
+    if (in.get<double>("configuration") != expected) {
+      throw InputError(name, "written with another city configuration (outline cell sizes or merge settings)");
+    }
+  }
+  const std::uint64_t scans = in.get_count("scan count", 1'000'000'000);
+  // Counts are not trusted for allocation: a corrupt count fails on the missing records instead.
+  const std::uint64_t count = in.get_count("segments", 100'000'000);
+  std::vector<GlobalSegment> segments;
+  for (std::size_t k = 0; k < count; ++k) segments.push_back(get_segment(in, k));
+  in.expect(kStateEnd, "end marker");
+  // Only a complete, valid state replaces the current one.
+  state_->num_scans = static_cast<std::size_t>(scans);
+  state_->segments = std::move(segments);
 }
 
 }  // namespace planemap

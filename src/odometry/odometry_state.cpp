@@ -4,15 +4,13 @@
 // local map (u64 voxels; per voxel u32 count, u32 points its geometry was fitted to, 3 f64 per point), global map (u64 cells; per cell u64
 // key, 3 f64 sum, u32 count), then "end\n".
 #include <array>
-#include <cstring>
 #include <fstream>
-#include <istream>
-#include <ostream>
 #include <string>
 
 #include "planemap/atomic_file.hpp"
 #include "planemap/error.hpp"
 #include "planemap/odometry.hpp"
+#include "planemap/state_file.hpp"
 
 namespace planemap {
 namespace {
@@ -21,89 +19,48 @@ constexpr char kMagic[] = "planemap-odometry-state\n";
 constexpr std::uint32_t kVersion = 2;
 constexpr char kEnd[] = "end\n";
 
-template <typename T>
-void put(std::ostream& out, const T& value) {
-  out.write(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
-void put_vector(std::ostream& out, const Eigen::Vector3d& v) {
-  for (int i = 0; i < 3; ++i) put(out, v(i));
-}
-
 // The settings a saved map depends on: resuming with others would mix two maps.
 std::array<double, 6> fingerprint(const OdometryConfig& c) {
   return {c.voxel_size_m, static_cast<double>(c.max_points_per_voxel), c.frame_cell_ratio, c.min_range_m, c.max_range_m,
           c.global_map_cell_m};
 }
 
-class Reader {
- public:
-  Reader(std::istream& in, const std::filesystem::path& file) : in_(in), file_(file) {}
-  template <typename T>
-  T get(const char* what) {
-    T value{};
-    if (!in_.read(reinterpret_cast<char*>(&value), sizeof(T))) throw InputError(file_, std::string("truncated in ") + what);
-    return value;
-  }
-  Eigen::Vector3d get_vector(const char* what) {
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) v(i) = get<double>(what);
-    if (!v.allFinite()) throw InputError(file_, std::string("non-finite value in ") + what);
-    return v;
-  }
-  std::uint64_t get_count(const char* what, std::uint64_t limit) {
-    const auto n = get<std::uint64_t>(what);
-    if (n > limit) throw InputError(file_, std::string("implausible count in ") + what + ": " + std::to_string(n));
-    return n;
-  }
-  void expect(const char* text, const char* what) {
-    std::string got(std::strlen(text), '\0');
-    if (!in_.read(got.data(), static_cast<std::streamsize>(got.size())) || got != text) {
-      throw InputError(file_, std::string("not a planemap odometry state (") + what + " missing)");
-    }
-  }
-  [[nodiscard]] const std::filesystem::path& file() const { return file_; }
-
- private:
-  std::istream& in_;
-  const std::filesystem::path& file_;
-};
-
 }  // namespace
 
 void OdometryPipeline::save_state(const std::filesystem::path& file) const {
-  write_file_atomically(file, [this](std::ostream& out) {
-    out.write(kMagic, sizeof(kMagic) - 1);
-    put(out, kVersion);
-    for (const double v : fingerprint(config_)) put(out, v);
-    put(out, model_error_sse_);
-    put(out, static_cast<std::uint64_t>(model_error_samples_));
-    put(out, static_cast<std::uint64_t>(poses_.size()));
+  write_file_atomically(file, [this](std::ostream& stream) {
+    StateWriter out(stream);
+    out.put_text(kMagic);
+    out.put(kVersion);
+    for (const double v : fingerprint(config_)) out.put(v);
+    out.put(model_error_sse_);
+    out.put(static_cast<std::uint64_t>(model_error_samples_));
+    out.put(static_cast<std::uint64_t>(poses_.size()));
     for (const Eigen::Isometry3d& T : poses_) {
       for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 4; ++c) put(out, T.matrix()(r, c));
+        for (int c = 0; c < 4; ++c) out.put(T.matrix()(r, c));
       }
     }
-    put(out, static_cast<std::uint64_t>(map_.num_voxels()));
+    out.put(static_cast<std::uint64_t>(map_.num_voxels()));
     map_.for_each([&out](const VoxelKey&, const Voxel& voxel) {
-      put(out, static_cast<std::uint32_t>(voxel.points.size()));
-      put(out, voxel.fitted_points);
-      for (const Eigen::Vector3d& p : voxel.points) put_vector(out, p);
+      out.put(static_cast<std::uint32_t>(voxel.points.size()));
+      out.put(voxel.fitted_points);
+      for (const Eigen::Vector3d& p : voxel.points) out.put_vector(p);
     });
-    put(out, static_cast<std::uint64_t>(global_map_.size()));
+    out.put(static_cast<std::uint64_t>(global_map_.size()));
     for (const auto& [code, cell] : global_map_) {
-      put(out, code);
-      put_vector(out, cell.sum);
-      put(out, cell.count);
+      out.put(code);
+      out.put_vector(cell.sum);
+      out.put(cell.count);
     }
-    out.write(kEnd, sizeof(kEnd) - 1);
+    out.put_text(kEnd);
   });
 }
 
 void OdometryPipeline::load_state(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file, "cannot open the odometry state");
-  Reader reader(in, file);
+  StateReader reader(in, file, "odometry state");
   // Header: magic, version, and the configuration the state was written with.
   reader.expect(kMagic, "header");
   if (const auto version = reader.get<std::uint32_t>("version"); version != kVersion) {
@@ -117,9 +74,11 @@ void OdometryPipeline::load_state(const std::filesystem::path& file) {
   const auto sse = reader.get<double>("model error");
   const auto samples = reader.get<std::uint64_t>("model error");
   // Poses, then the local map voxel by voxel, then the global map's cells.
-  std::vector<Eigen::Isometry3d> poses(reader.get_count("poses", 100'000'000));
-  for (Eigen::Isometry3d& T : poses) {
-    T = Eigen::Isometry3d::Identity();
+  // Counts are not trusted for allocation: a corrupt count fails on the missing records instead.
+  std::vector<Eigen::Isometry3d> poses;
+  const std::uint64_t num_poses = reader.get_count("poses", 100'000'000);
+  for (std::uint64_t k = 0; k < num_poses; ++k) {
+    Eigen::Isometry3d& T = poses.emplace_back(Eigen::Isometry3d::Identity());
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 4; ++c) T.matrix()(r, c) = reader.get<double>("poses");
     }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <string>
@@ -349,6 +350,83 @@ TEST(CityMap, BadParametersAndInputsAreNamed) {
   EXPECT_THROW((void)mapper.update(cloud, bad), InvalidArgument);
   cloud.ring.assign(3, 0);  // not one per point
   EXPECT_THROW((void)mapper.update(cloud), InvalidArgument);
+}
+
+
+// Nothing lost: a run stopped after 3 of 6 scans and resumed from its saved state ends with the
+// global map, the ids and the local maps of an uninterrupted run, bit for bit.
+TEST(CityMap, ResumingFromASavedStateEqualsAnUninterruptedRun) {
+  const Simulation sim = street(true, 6, 6.0);
+  test::ScratchDir dir;
+  CityMapper whole;
+  // The local maps without their timings.
+  const auto local_json = [](CityScanResult r) {
+    r.local.timings_ms.clear();
+    return to_json(r.local);
+  };
+  std::vector<std::string> whole_local;
+  for (const SimulatedScan& scan : sim.scans) whole_local.push_back(local_json(whole.update(scan.cloud, scan.T_world_sensor)));
+  {
+    CityMapper first;
+    for (std::size_t s = 0; s < 3; ++s) (void)first.update(sim.scans[s].cloud, sim.scans[s].T_world_sensor);
+    first.save_state(dir / "state.bin");
+  }
+  CityMapper resumed;
+  resumed.load_state(dir / "state.bin");
+  EXPECT_EQ(resumed.num_scans(), 3U);
+  for (std::size_t s = 3; s < sim.scans.size(); ++s) {
+    EXPECT_TRUE(local_json(resumed.update(sim.scans[s].cloud, sim.scans[s].T_world_sensor)) == whole_local[s]) << "scan " << s;
+  }
+  RegionsDocument a = whole.global_map();
+  RegionsDocument b = resumed.global_map();
+  a.timings_ms.clear();
+  b.timings_ms.clear();
+  ASSERT_GT(a.regions.size(), 10U);
+  EXPECT_TRUE(to_json(a) == to_json(b)) << "the global maps differ";
+  EXPECT_EQ(whole.num_segments(), resumed.num_segments());
+  for (std::int32_t id = 0; id < 400; ++id) EXPECT_EQ(whole.current_id(id), resumed.current_id(id)) << id;
+}
+
+TEST(CityMap, BrokenOrForeignStateFilesAreRefused) {
+  const Simulation sim = street(false, 1, 1.0);
+  test::ScratchDir dir;
+  CityMapper mapper;
+  (void)mapper.update(sim.scans.front().cloud, sim.scans.front().T_world_sensor);
+  mapper.save_state(dir / "state.bin");
+  std::ifstream in(dir / "state.bin", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000U);
+  // Truncated anywhere (64 cuts through the file, and one byte short): refused with the file's
+  // name, and the mapper it was loaded into keeps its own map.
+  CityMapper other;
+  (void)other.update(sim.scans.front().cloud, sim.scans.front().T_world_sensor);
+  const std::size_t segments = other.num_segments();
+  std::vector<std::size_t> cuts{bytes.size() - 1};
+  for (std::size_t k = 0; k < 64; ++k) cuts.push_back(bytes.size() * k / 64);
+  for (const std::size_t keep : cuts) {
+    std::ofstream(dir / "cut.bin", std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(keep));
+    try {
+      other.load_state(dir / "cut.bin");
+      ADD_FAILURE() << "a state cut to " << keep << " bytes was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("cut.bin"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(other.num_segments(), segments);
+    EXPECT_EQ(other.num_scans(), 1U);
+  }
+  // Another file kind, and another configuration: its cells would not mix with this map's.
+  std::ofstream(dir / "other.bin", std::ios::binary) << "planemap-odometry-state\n";
+  EXPECT_THROW(other.load_state(dir / "other.bin"), InputError);
+  CityMapConfig coarser;
+  coarser.outline.segment_cell_m *= 2.0;
+  CityMapper foreign(coarser);
+  try {
+    foreign.load_state(dir / "state.bin");
+    ADD_FAILURE() << "a state of another configuration was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("another city configuration"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(other.load_state(dir / "missing.bin"), InputError);
 }
 
 }  // namespace

@@ -196,6 +196,25 @@ check "odometry: killed part-way (fewer than 40 poses saved)" test "$(wc -l <"$w
 expect 0 "odometry: resume after SIGKILL" -- "$planemap" --quiet odometry "$work/drive40"/scan_*.pcd --poses-out "$work/kill/poses.txt" \
   --state "$work/kill/state.bin" --resume
 check "odometry: killed and resumed run ends with the uninterrupted poses" cmp -s "$work/kill/whole.txt" "$work/kill/poses.txt"
+# The same for city: killed after its first checkpoint (before any final output), resumed, it ends
+# with the map and labels of an uninterrupted run (regions.json compared without its timings).
+city40=("$work/drive40"/scan_*.pcd --poses "$work/drive40/poses.txt" --labels-out)
+expect 0 "city: uninterrupted 40 scans" -- "$planemap" --quiet city "${city40[@]}" -o "$work/kill/city_whole"
+"$planemap" --quiet city "${city40[@]}" -o "$work/kill/city" --state "$work/kill/city.state" --checkpoint-every 1 2>/dev/null &
+victim=$!
+for _ in $(seq 1000); do [[ -s "$work/kill/city.state" ]] && break; sleep 0.01; done
+kill -9 "$victim" 2>/dev/null
+wait "$victim" 2>/dev/null
+check "city: killed part-way (no map written yet)" test ! -e "$work/kill/city/regions.json"
+expect 0 "city: resume after SIGKILL" -- "$planemap" --quiet city "${city40[@]}" -o "$work/kill/city" --state "$work/kill/city.state" --resume
+check "city: resumed map equals the uninterrupted one" cmp -s <(sed '/"timings_ms"/,$d' "$work/kill/city_whole/regions.json") \
+  <(sed '/"timings_ms"/,$d' "$work/kill/city/regions.json")
+check "city: resumed OBJ and labels equal the uninterrupted ones" bash -c "cmp -s '$work/kill/city_whole/city.obj' '$work/kill/city/city.obj' &&
+  diff -rq '$work/kill/city_whole/labels' '$work/kill/city/labels'"
+expect 3 "city: state of another input list" -- "$planemap" --quiet city "$work/drive40/scan_000000.pcd" -o "$work/kill/city1" \
+  --state "$work/kill/city.state" --resume
+check "city: message names the state and the counts" grep -q "city.state: was written for 40 inputs" "$work/err"
+expect 2 "city: --resume without --state" -- "$planemap" city "$work/drive40/scan_000000.pcd" -o "$work/kill/city1" --resume
 printf 'odometry:\n  voxel_size: 0\n' >"$work/odo_bad.yaml"
 expect 2 "odometry: out-of-range config" -- "$planemap" --config "$work/odo_bad.yaml" odometry "$work/drive/scan_000000.pcd" --poses-out "$work/p.txt"
 check "odometry: message names the parameter" grep -q "voxel_size" "$work/err"
