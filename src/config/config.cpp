@@ -71,6 +71,7 @@ void visit(Visitor& v, MapSection& s) {
   v.field("clamp_min", s.c.clamp_min, "lower probability clamp");
   v.field("clamp_max", s.c.clamp_max, "upper probability clamp");
   v.field("cast_rays", s.c.cast_rays, "free-space updates along each ray");
+  v.field("discretize", s.c.discretize, "one ray per distinct end cell, to its centre (OctoMap's discretize; faster for dense scans)");
   v.field("normal_mode", s.c.normal_mode, "ransac (one iteration per update + least squares) | pca");
   v.field("ransac_inlier_distance", s.c.ransac_inlier_distance, "RANSAC inlier distance [m]");
 }

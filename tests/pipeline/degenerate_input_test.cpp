@@ -4,8 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "planemap/error.hpp"
 #include "planemap/planar_region_pipeline.hpp"
@@ -30,6 +34,19 @@ std::vector<Eigen::Vector3f> square(float z, float sigma, std::uint32_t seed = 1
     for (int j = 0; j < 200; ++j) points.emplace_back(0.0025F + 0.005F * i, 0.0025F + 0.005F * j, z + (sigma > 0.0F ? noise(rng) : 0.0F));
   return points;
 }
+
+// A field of /proc/self/status in bytes (VmRSS, VmHWM), 0 when it cannot be read.
+std::size_t status_bytes(const char* field) {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind(field, 0) == 0) return static_cast<std::size_t>(std::stoull(line.substr(std::strlen(field) + 1))) * 1024U;
+  }
+  return 0;
+}
+
+// Resets VmHWM to the current VmRSS (Linux: "5" in clear_refs); false where that is not allowed.
+bool reset_peak_resident() { return static_cast<bool>(std::ofstream("/proc/self/clear_refs") << "5" << std::flush); }
 
 void expect_no_regions(const PointCloud& cloud) {
   PlanarRegionPipeline pipeline;
@@ -122,6 +139,45 @@ TEST(DegenerateInput, AbsurdParametersAreRejectedByName) {
   rejects([](PlanarRegionConfig& c) { c.growing.max_plane_distance = std::nan(""); }, "max_plane_distance");
   rejects([](PlanarRegionConfig& c) { c.growing.min_region_nodes = 0; }, "min_region_nodes");
   rejects([](PlanarRegionConfig& c) { c.map.max_range = -1.0; }, "max_range");
+}
+
+// 20 million points (issue 9): four 1 m^2 steps sampled every 0.45 mm, 5 M points each, through
+// the pipeline with one ray per end cell. The map holds cells, not points, so what the update
+// adds to the process's peak memory is the points' own copies (the map-frame points in double, 24
+// bytes each) and little more: at most 32 bytes per point (measured: 24.5), beside the cloud's 12.
+TEST(DegenerateInput, TwentyMillionPointsInBoundedMemory) {
+  constexpr int kSide = 2236;  // 2236^2 = 5.0 M points per step
+  PointCloud cloud;
+  cloud.points.reserve(4U * kSide * kSide);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.0F, 0.002F);
+  for (int step = 0; step < 4; ++step) {
+    for (int i = 0; i < kSide; ++i) {
+      for (int j = 0; j < kSide; ++j) {
+        cloud.points.emplace_back(1.2F * static_cast<float>(step) + static_cast<float>(i) / kSide, static_cast<float>(j) / kSide,
+                                  0.15F * static_cast<float>(step) + noise(rng));
+      }
+    }
+  }
+  cloud.set_unorganized();
+  cloud.sensor_pose.translation() = Eigen::Vector3d(2.4, 0.5, 2.0);
+  ASSERT_EQ(cloud.size(), 4U * kSide * kSide);
+  PlanarRegionConfig config;
+  config.map.discretize = true;
+  PlanarRegionPipeline pipeline(config);
+  const std::size_t before = status_bytes("VmRSS:");
+  const bool peak_reset = reset_peak_resident();
+  const PlanarRegionResult result = pipeline.update(cloud);
+  const std::size_t added = status_bytes("VmHWM:") - before;
+  std::printf("[ measure  ] 20M points: peak resident +%.0f MB (%.1f bytes per point), map %.1f MB, %zu regions\n",
+              static_cast<double>(added) / 1e6, static_cast<double>(added) / static_cast<double>(cloud.size()),
+              static_cast<double>(pipeline.map().memory_usage_bytes()) / 1e6, result.document.regions.size());
+  EXPECT_EQ(result.document.regions.size(), 4U);
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the memory bound is not checked under AddressSanitizer (shadow memory and redzones)";
+#endif
+  if (!peak_reset || before == 0) GTEST_SKIP() << "/proc/self/clear_refs or /proc/self/status is not available here";
+  EXPECT_LE(added, 32U * cloud.size());
 }
 
 }  // namespace
