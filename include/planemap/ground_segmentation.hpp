@@ -46,7 +46,7 @@ struct GroundSegmentationSettings {
   double seed_margin_m = 0.15;       ///< Seeds: points below that mean + margin, > 0.
   double fit_inlier_m = 0.1;         ///< Refit with points this close to the plane, > 0.
   int fit_iterations = 3;            ///< Refits per cell, >= 1.
-  double min_normal_z = 0.9;         ///< A cell plane steeper than acos(this) is rejected, in (0, 1].
+  double min_normal_z = 0.94;        ///< A cell plane steeper than acos(this) (0.94: 20 deg) is rejected, in (0, 1].
   double step_tolerance_m = 0.3;     ///< Height a cell may differ from its inner neighbour's border, > 0,
   double step_slope = 0.15;          ///< ... plus this slope times the distance from that border, >= 0.
   double ground_above_m = 0.2;       ///< Ground: at most this far above the cell plane, > 0,

@@ -97,7 +97,7 @@ class GroundSettings:
     seed_margin_m: float = 0.15
     fit_inlier_m: float = 0.1
     fit_iterations: int = 3
-    min_normal_z: float = 0.9
+    min_normal_z: float = 0.94
     step_tolerance_m: float = 0.3
     step_slope: float = 0.15
     ground_above_m: float = 0.2

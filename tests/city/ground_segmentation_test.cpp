@@ -89,10 +89,10 @@ TEST_P(KittiGround, PiecewiseMeetsTheIssueTargets) {
   std::printf("[ measure  ] KITTI %s piecewise (default): P %.2f %% R %.2f %% F1 %.2f %% (tp %zu fp %zu fn %zu)\n",
               GetParam().c_str(), 100 * r.score.precision(), 100 * r.score.recall(), 100 * r.score.f1(),
               r.score.true_positives, r.score.false_positives, r.score.false_negatives);
-  // Measured (Release): F1 99.36 / 99.38 / 99.10 %, P 99.27 / 99.26 / 98.86 %. The issue asks F1 >= 99.2
-  // and P >= 98.8 on each scan: 000002's F1 is short of it; the guards sit just below what we measure.
-  EXPECT_GE(r.score.f1(), 0.990);
-  EXPECT_GE(r.score.precision(), 0.985);
+  // Measured (Release): F1 99.37 / 99.38 / 99.23 %, P 99.31 / 99.30 / 99.12 %. The issue's targets,
+  // on each scan: F1 >= 99.2 and P >= 98.8 (Patchwork++ reaches F1 98.9-99.1 here).
+  EXPECT_GE(r.score.f1(), 0.992);
+  EXPECT_GE(r.score.precision(), 0.988);
   EXPECT_GE(r.score.recall(), 0.990);
 }
 
