@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -96,24 +98,69 @@ void seed_neighbourhood(const KdTree& tree, const WorkSet& set, const std::vecto
   }
 }
 
-// Step (iii): the remaining points within epsilon of the plane (float, as the points are).
-void collect_inliers(const WorkSet& set, const std::vector<std::uint32_t>& pool, const PlaneFit& fit,
-                     double epsilon, std::vector<std::uint32_t>& out) {
-  const Eigen::Vector3f n = fit.normal.cast<float>();
-  const Eigen::Vector3f c = fit.centroid.cast<float>();
+/// The remaining points, ascending (so the draws stay repeatable), with their coordinates in three
+/// arrays in the same order: the inlier pass over them is a plain loop the compiler vectorizes.
+struct Pool {
+  std::vector<std::uint32_t> ids;
+  std::vector<float> x, y, z;
+
+  [[nodiscard]] std::size_t size() const noexcept { return ids.size(); }
+  void assign(const WorkSet& set) {
+    const std::size_t n = set.points.size();
+    ids.resize(n);
+    x.resize(n), y.resize(n), z.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      ids[i] = static_cast<std::uint32_t>(i);
+      x[i] = set.points[i].x(), y[i] = set.points[i].y(), z[i] = set.points[i].z();
+    }
+  }
+  // Keeps the entries whose point is not removed, in order.
+  void compact(const std::vector<char>& removed) {
+    std::size_t kept = 0;
+    for (std::size_t j = 0; j < ids.size(); ++j) {
+      if (removed[ids[j]] != 0) continue;
+      ids[kept] = ids[j], x[kept] = x[j], y[kept] = y[j], z[kept] = z[j];
+      ++kept;
+    }
+    ids.resize(kept), x.resize(kept), y.resize(kept), z.resize(kept);
+  }
+};
+
+// Step (iii): the remaining points within epsilon of the plane (float, as the points are). First a
+// byte per point (a loop the compiler vectorizes), then the few inliers picked out eight bytes at a
+// time.
+void collect_inliers(const Pool& pool, const PlaneFit& fit, double epsilon, std::vector<std::uint8_t>& hit,
+                     std::vector<std::uint32_t>& out) {
+  const auto nx = static_cast<float>(fit.normal.x()), ny = static_cast<float>(fit.normal.y()),
+             nz = static_cast<float>(fit.normal.z());
+  const auto cx = static_cast<float>(fit.centroid.x()), cy = static_cast<float>(fit.centroid.y()),
+             cz = static_cast<float>(fit.centroid.z());
   const auto eps = static_cast<float>(epsilon);
+  const std::size_t n = pool.size();
+  hit.assign((n + 7) / 8 * 8, 0);
+  const float* x = pool.x.data();
+  const float* y = pool.y.data();
+  const float* z = pool.z.data();
+  std::uint8_t* h = hit.data();
+  for (std::size_t j = 0; j < n; ++j) {
+    h[j] = std::abs(nx * (x[j] - cx) + ny * (y[j] - cy) + nz * (z[j] - cz)) <= eps ? 1 : 0;
+  }
   out.clear();
-  for (const std::uint32_t i : pool) {
-    if (std::abs(n.dot(set.points[i] - c)) <= eps) out.push_back(i);
+  for (std::size_t j = 0; j < n; j += 8) {
+    std::uint64_t word = 0;
+    std::memcpy(&word, h + j, sizeof(word));
+    if (word == 0) continue;
+    for (std::size_t k = 0; k < 8; ++k)
+      if (h[j + k] != 0) out.push_back(pool.ids[j + k]);
   }
 }
 
 // Steps (iv)-(vi): refit on the inliers and collect again; the final model is fitted to S_j.
-PlaneFit refine_plane(const WorkSet& set, const std::vector<std::uint32_t>& pool, PlaneFit fit,
-                      const PlaneExtractionSettings& s, std::vector<std::uint32_t>& inliers) {
+PlaneFit refine_plane(const WorkSet& set, const Pool& pool, PlaneFit fit, const PlaneExtractionSettings& s,
+                      std::vector<std::uint8_t>& hit, std::vector<std::uint32_t>& inliers) {
   for (int r = 0; r < s.refine_iterations && inliers.size() > s.min_inliers; ++r) {
     fit = fit_plane(set.points, inliers);
-    collect_inliers(set, pool, fit, s.inlier_distance, inliers);
+    collect_inliers(pool, fit, s.inlier_distance, hit, inliers);
   }
   if (inliers.size() > s.min_inliers) fit = fit_plane(set.points, inliers);
   return fit;
@@ -136,11 +183,10 @@ ExtractedPlane make_plane(const WorkSet& set, const PlaneFit& fit, const std::ve
   return plane;
 }
 
-// Step (vii): S <- S \ S_j, keeping the pool ascending (so the draws stay repeatable).
-void remove_inliers(const std::vector<std::uint32_t>& inliers, std::vector<char>& removed,
-                    std::vector<std::uint32_t>& pool) {
+// Step (vii): S <- S \ S_j.
+void remove_inliers(const std::vector<std::uint32_t>& inliers, std::vector<char>& removed, Pool& pool) {
   for (const std::uint32_t i : inliers) removed[i] = 1;
-  pool.erase(std::remove_if(pool.begin(), pool.end(), [&](std::uint32_t i) { return removed[i] != 0; }), pool.end());
+  pool.compact(removed);
 }
 
 /// The state of one extraction: the points, their KD-tree, what remains.
@@ -149,10 +195,11 @@ struct Search {
   const KdTree& tree;
   const PlaneExtractionSettings& settings;
   const Eigen::Vector3d& viewpoint;
-  std::vector<std::uint32_t> pool;  ///< Remaining points, ascending.
+  Pool pool;
   std::vector<char> removed;
   std::vector<std::uint32_t> neighbours;
   std::vector<std::uint32_t> inliers;
+  std::vector<std::uint8_t> hit;
 };
 
 // One try of Table III from @p seed; true when it found a plane (added to @p result).
@@ -171,10 +218,10 @@ bool try_plane(Search& s, std::uint32_t seed, PlaneExtractionResult& result) {
     return false;
   }
   // (iii) its inliers among the remaining points; accept when more than N.
-  collect_inliers(s.set, s.pool, seed_fit, s.settings.inlier_distance, s.inliers);
+  collect_inliers(s.pool, seed_fit, s.settings.inlier_distance, s.hit, s.inliers);
   if (s.inliers.size() <= s.settings.min_inliers) return false;
   // (iv)-(vi) the final model from the inliers; (vii) remove them.
-  const PlaneFit fit = refine_plane(s.set, s.pool, seed_fit, s.settings, s.inliers);
+  const PlaneFit fit = refine_plane(s.set, s.pool, seed_fit, s.settings, s.hit, s.inliers);
   if (s.inliers.size() <= s.settings.min_inliers) return false;
   result.planes.push_back(make_plane(s.set, fit, s.inliers, s.viewpoint));
   remove_inliers(s.inliers, s.removed, s.pool);
@@ -211,16 +258,15 @@ PlaneExtractionResult extract_planes(const std::vector<Eigen::Vector3f>& points,
   }
   const PointsAdaptor adaptor{set.points};
   const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  Search search{set, tree, settings, viewpoint, {}, std::vector<char>(set.points.size(), 0), {}, {}};
-  search.pool.resize(set.points.size());
-  for (std::size_t i = 0; i < search.pool.size(); ++i) search.pool[i] = static_cast<std::uint32_t>(i);
+  Search search{set, tree, settings, viewpoint, {}, std::vector<char>(set.points.size(), 0), {}, {}, {}};
+  search.pool.assign(set);
   std::mt19937_64 rng(settings.seed);
   int failures = 0;
   // Table III: "Do ... until (C < M)", with a bound on failed tries in a row.
   while (search.pool.size() >= std::max<std::size_t>(settings.min_remaining, 3) &&
          failures < settings.max_consecutive_failures) {
     ++result.tries;
-    const std::uint32_t seed = search.pool[static_cast<std::size_t>(rng() % search.pool.size())];
+    const std::uint32_t seed = search.pool.ids[static_cast<std::size_t>(rng() % search.pool.size())];
     if (try_plane(search, seed, result)) {
       failures = 0;
     } else {
@@ -228,7 +274,7 @@ PlaneExtractionResult extract_planes(const std::vector<Eigen::Vector3f>& points,
       ++result.failed_tries;
     }
   }
-  const std::vector<std::uint32_t>& pool = search.pool;
+  const std::vector<std::uint32_t>& pool = search.pool.ids;
   result.remaining.reserve(pool.size());
   for (const std::uint32_t i : pool) result.remaining.push_back(set.original[i]);
   return result;
