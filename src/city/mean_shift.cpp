@@ -312,8 +312,10 @@ void segment_one_plane(const std::vector<Eigen::Vector3f>& points, const PlaneEx
   const geometry::PlaneFrame frame = geometry::make_plane_frame(plane.normal, plane.offset, plane.centroid);
   std::vector<Eigen::Vector2d> flat(plane.inliers.size());
   for (std::size_t k = 0; k < plane.inliers.size(); ++k) {
-    require(plane.inliers[k] < points.size(), "segment_planes: inlier index " + std::to_string(plane.inliers[k]) +
-                                                  " is out of range (" + std::to_string(points.size()) + " points)");
+    if (plane.inliers[k] >= points.size()) {  // the message only when it is needed: this loop is hot
+      throw InvalidArgument("segment_planes: inlier index " + std::to_string(plane.inliers[k]) + " is out of range (" +
+                            std::to_string(points.size()) + " points)");
+    }
     flat[k] = frame.to_2d(points[plane.inliers[k]].cast<double>());
   }
   const MeanShiftResult clusters = mean_shift(flat, s.mean_shift);

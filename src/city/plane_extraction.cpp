@@ -137,7 +137,8 @@ void collect_inliers(const Pool& pool, const PlaneFit& fit, double epsilon, std:
              cz = static_cast<float>(fit.centroid.z());
   const auto eps = static_cast<float>(epsilon);
   const std::size_t n = pool.size();
-  hit.assign((n + 7) / 8 * 8, 0);
+  hit.resize((n + 7) / 8 * 8);
+  std::fill(hit.begin() + static_cast<std::ptrdiff_t>(n), hit.end(), std::uint8_t{0});  // the last word's tail
   const float* x = pool.x.data();
   const float* y = pool.y.data();
   const float* z = pool.z.data();
