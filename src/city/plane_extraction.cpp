@@ -258,7 +258,7 @@ PlaneExtractionResult extract_planes(const std::vector<Eigen::Vector3f>& points,
     throw InvalidArgument("extract_planes: more than 2^32 points");
   }
   const PointsAdaptor adaptor{set.points};
-  const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(32));  // 32: faster to build, queries as fast (measured on KITTI)
   Search search{set, tree, settings, viewpoint, {}, std::vector<char>(set.points.size(), 0), {}, {}, {}};
   search.pool.assign(set);
   std::mt19937_64 rng(settings.seed);
