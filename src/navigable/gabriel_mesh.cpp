@@ -124,14 +124,15 @@ bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t,
   // The vertices' neighbours (no duplicates there): every one tested, without branches.
   for (std::size_t vertex = 0; vertex < (small ? 1U : 3U); ++vertex) {
     const std::uint32_t v = t[vertex];
-    bool any = false;
+    unsigned any = 0;  // bitwise on purpose: no branch per neighbour
     const double* xyz = s.neighbour_xyz.data();
     for (std::uint32_t k = s.begin[v]; k < s.begin[v + 1]; ++k) {
       const double dx = xyz[3 * k] - ball.centre.x(), dy = xyz[3 * k + 1] - ball.centre.y(), dz = xyz[3 * k + 2] - ball.centre.z();
       const std::uint32_t p = s.neighbours[k];
-      any |= (dx * dx + dy * dy + dz * dz < ball.radius_sq) & (p != t[0]) & (p != t[1]) & (p != t[2]);
+      any |= static_cast<unsigned>(dx * dx + dy * dy + dz * dz < ball.radius_sq) & static_cast<unsigned>(p != t[0]) &
+             static_cast<unsigned>(p != t[1]) & static_cast<unsigned>(p != t[2]);
     }
-    if (any) return true;
+    if (any != 0) return true;
   }
   if (!beyond) return false;
   const auto n = static_cast<std::uint32_t>(s.points.size());
