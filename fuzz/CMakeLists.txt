@@ -49,4 +49,5 @@ if(TARGET planemap::sim AND TARGET planemap::regions)
   add_executable(fuzz_make_seeds make_seeds.cpp)
   target_link_libraries(fuzz_make_seeds PRIVATE planemap::sim planemap::regions)
   planemap_set_warnings(fuzz_make_seeds)
+  add_dependencies(fuzzers fuzz_make_seeds)  # `cmake --build --preset fuzz` then fuzz/make_corpus.sh
 endif()
