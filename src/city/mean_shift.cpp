@@ -120,6 +120,9 @@ struct Climbs {
   std::vector<double> mode_points;
   std::vector<double> mode_density;  ///< Kernel weight at the mode.
   std::vector<std::int32_t> cell_mode;
+  /// The density (kernel weight) at each cell's centroid, where a climb from that cell computed it
+  /// (its first step); the persistence merge needs it at every cell. Negative: not computed.
+  std::vector<double> cell_density;
 };
 
 // One climb from a seed cell, until it converges or enters a cell whose mode is known.
@@ -130,7 +133,9 @@ void climb(const CellGrid& grid, std::size_t seed, const MeanShiftSettings& s, C
   std::int32_t mode = -1;
   path.assign(1, static_cast<std::int32_t>(seed));
   for (int it = 0; it < s.max_iterations && mode < 0; ++it) {
-    const Eigen::Vector2d next = shifted_mean(grid, x, s).mean;
+    const KernelSum sum = shifted_mean(grid, x, s);
+    if (it == 0) climbs.cell_density[seed] = sum.weight;
+    const Eigen::Vector2d next = sum.mean;
     const bool converged = (next - x).norm() < tolerance;
     x = next;
     const std::int32_t c = grid.occupied(x);
@@ -196,7 +201,9 @@ using Saddles = std::unordered_map<std::uint64_t, double>;  ///< Cluster pair ->
 Saddles connection_saddles(const CellGrid& grid, const Climbs& climbs, const MeanShiftSettings& s,
                            const std::vector<std::int32_t>& root) {
   std::vector<double> density(grid.centroid.size());
-  for (std::size_t c = 0; c < density.size(); ++c) density[c] = shifted_mean(grid, grid.centroid[c], s).weight;
+  for (std::size_t c = 0; c < density.size(); ++c) {
+    density[c] = climbs.cell_density[c] >= 0.0 ? climbs.cell_density[c] : shifted_mean(grid, grid.centroid[c], s).weight;
+  }
   const auto cluster_of = [&](std::size_t c) { return root[static_cast<std::size_t>(climbs.cell_mode[c])]; };
   Saddles saddles;
   const double reach_sq = s.bandwidth * s.bandwidth;
@@ -364,6 +371,7 @@ MeanShiftResult mean_shift(const std::vector<Eigen::Vector2d>& points, const Mea
   const CellGrid grid = bin_points(points, settings);
   Climbs climbs;
   climbs.cell_mode.assign(grid.centroid.size(), -1);
+  climbs.cell_density.assign(grid.centroid.size(), -1.0);
   std::vector<std::int32_t> path;
   for (std::size_t c = 0; c < grid.centroid.size(); ++c) {
     if (climbs.cell_mode[c] < 0) climb(grid, c, settings, climbs, path);
