@@ -39,6 +39,8 @@ planemap_add_test_suite(viewer)
 if(TARGET planemap::sim AND TARGET planemap::io)
   add_test(NAME package_consumer
            COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+                   # a sanitizer build's libraries need the consumer linked with the same flags
+                   "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DCONSUMER_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer_test.cmake)
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 600 LABELS package)
 endif()
