@@ -4,6 +4,8 @@
 # functions say that this build has no page.
 function(planemap_add_viewer_page target)
   set(dir ${PROJECT_SOURCE_DIR}/viewer)
+  # The bundle and the stub are two files: a stub left from a configure without node_modules is
+  # newer than the page sources, and under the bundle's name it would never be rebuilt.
   set(out ${CMAKE_CURRENT_BINARY_DIR}/viewer_page_assets.cpp)
   find_program(PLANEMAP_NODE NAMES node nodejs)
   # Re-configure when `npm ci` creates or updates node_modules.
@@ -20,6 +22,7 @@ function(planemap_add_viewer_page target)
     set(PLANEMAP_VIEWER_PAGE ON CACHE INTERNAL "")
     message(STATUS "planemap: viewer page bundled from viewer/ with ${PLANEMAP_NODE}")
   else()
+    set(out ${CMAKE_CURRENT_BINARY_DIR}/viewer_page_stub.cpp)
     file(WRITE ${out}.new
       "// No viewer page in this build: node or viewer/node_modules were missing at configure time.\n"
       "#include <cstddef>\n"
