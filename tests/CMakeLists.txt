@@ -48,7 +48,7 @@ endif()
 # The command-line tool end to end: exit codes, messages, every command.
 if(TARGET planemap)
   add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:planemap>)
-  set_tests_properties(cli PROPERTIES TIMEOUT 300 LABELS cli)
+  set_tests_properties(cli PROPERTIES TIMEOUT 900 LABELS cli)  # about 35 s in Release, 4 min under ASan
 endif()
 
 # The viewer page in headless Chromium, driven by playwright-core from viewer/node_modules; it skips
