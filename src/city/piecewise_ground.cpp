@@ -68,7 +68,8 @@ void assign_cells(const std::vector<Eigen::Vector3f>& p, const PolarGrid& g, std
     float a = fast_atan2(p[i].y(), p[i].x());
     if (a < 0.0F) a += two_pi;
     azimuth[i] = a;
-    const int z = g.zone_of(std::hypot(p[i].x(), p[i].y()));
+    const double x = p[i].x(), y = p[i].y();  // in double: no overflow, and cheaper than hypotf
+    const int z = g.zone_of(std::sqrt(x * x + y * y));
     if (z < 0) continue;
     const int sectors = g.sectors[static_cast<std::size_t>(z)];
     const int sector = std::min(static_cast<int>(a * static_cast<float>(sectors) / two_pi), sectors - 1);
@@ -105,6 +106,7 @@ FittedPlane fit_cell(const std::vector<Eigen::Vector3f>& p, const std::uint32_t*
   PlaneSums sums;
   for (std::size_t k = 0; k < n; ++k) if (p[members[k]].z() < lpr + s.seed_margin_m) sums.add(p[members[k]]);
   plane = fit_plane(sums);
+  PlaneSums previous = sums;
   for (int it = 0; it < s.fit_iterations && plane.valid; ++it) {
     PlaneSums inliers;
     for (std::size_t k = 0; k < n; ++k) {
@@ -112,7 +114,10 @@ FittedPlane fit_cell(const std::vector<Eigen::Vector3f>& p, const std::uint32_t*
       if (std::fabs(plane.normal.dot(q.cast<double>()) + plane.offset) < s.fit_inlier_m) inliers.add(q);
     }
     if (inliers.count < 3) break;
+    // The same inliers (same sums, bit for bit) give the same plane: converged.
+    if (inliers.count == previous.count && inliers.sum == previous.sum && inliers.outer == previous.outer) break;
     plane = fit_plane(inliers);
+    previous = inliers;
   }
   return plane;
 }
