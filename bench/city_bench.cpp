@@ -5,7 +5,8 @@
 //       --benchmark_report_aggregates_only=true
 //   build-city/bench/planemap_city_bench --benchmark_filter=Global
 // (one command line each) and read the *_median rows. The KITTI case is skipped without ../shared.
-// The counters ground_ms ... outlines_ms are each stage's timings_ms, averaged over the iterations.
+// The counters ground_ms ... outlines_ms are each stage's timings_ms, averaged over the iterations;
+// with threads:2 the planes and ground_planes stages overlap, so they add up to more than the total.
 //
 // Global map: a simulated street drive of kGlobalScans HDL-64E scans, 1 m apart, with 1042 image
 // columns instead of 2083 (half the azimuth resolution: simulating 200 full scans takes minutes and
@@ -53,6 +54,8 @@ planemap::Simulation street(int scans, int width) {
 using planemap::bench::rss_bytes;
 
 void run_scan(benchmark::State& state, const planemap::PointCloud& cloud, const Eigen::Isometry3d& pose) {
+  planemap::CityMapConfig config;
+  config.num_threads = static_cast<int>(state.range(0));
   if (cloud.empty()) {
     state.SkipWithError("../shared/data/kitti/000000.bin absent: skipped");
     return;
@@ -60,7 +63,7 @@ void run_scan(benchmark::State& state, const planemap::PointCloud& cloud, const 
   std::map<std::string, double> stages;
   std::size_t regions = 0;
   for (auto _ : state) {
-    planemap::CityMapper mapper;
+    planemap::CityMapper mapper(config);
     const planemap::CityScanResult result = mapper.update(cloud, pose);
     regions = result.local.regions.size();
     for (const auto& [stage, ms] : result.local.timings_ms) stages[stage] += ms;
@@ -108,7 +111,9 @@ void BM_CityGlobalStreet(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_CityScanKitti)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_CityScanStreet)->Unit(benchmark::kMillisecond);
+// threads: CityMapConfig::num_threads. Wall-clock time: with 2 threads the CPU time of the main
+// thread alone would understate the cost.
+BENCHMARK(BM_CityScanKitti)->Unit(benchmark::kMillisecond)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_CityScanStreet)->Unit(benchmark::kMillisecond)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_CityGlobalStreet)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK_MAIN();

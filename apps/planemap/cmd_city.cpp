@@ -24,6 +24,7 @@ struct CityOptions {
   std::filesystem::path state;
   bool resume = false;
   int checkpoint_every = 20;
+  int threads = -1;  // -1: the config's city.num_threads
 };
 
 // The picture's points: every stride-th point of every scan, in the map frame, with its label.
@@ -157,7 +158,9 @@ void run_city(const CityOptions& options, const Context& context) {
   if (options.checkpoint_every < 1) throw InvalidArgument("--checkpoint-every must be >= 1");
   const auto start = std::chrono::steady_clock::now();
   const std::vector<Eigen::Isometry3d> poses = read_poses_for_inputs(options.poses, options.inputs.size());
-  CityMapper mapper(context.config.city);
+  CityMapConfig config = context.config.city;
+  if (options.threads >= 0) config.num_threads = options.threads;
+  CityMapper mapper(config);
   ensure_directory(options.output);
   if (options.labels_out) ensure_directory(options.output / "labels");
   if (!options.state.empty() && options.state.has_parent_path()) ensure_directory(options.state.parent_path());
@@ -213,12 +216,15 @@ void add_city_command(CLI::App& app, Context& context) {
                       "Save the run's state here every --checkpoint-every scans and at the end");
   command->add_flag("--resume", options.resume, "Go on from --state (its scans are skipped) instead of starting over");
   command->add_option("--checkpoint-every", options.checkpoint_every, "Scans between saves of --state")->capture_default_str();
+  command->add_option("--threads", options.threads,
+                      "Threads per scan, 0: all cores (default: the config's city.num_threads, 1); the map is the same")
+      ->check(CLI::Range(0, CityMapConfig::kMaxThreads));
   command->footer(
       "Examples:\n"
       "  planemap city ../shared/data/kitti/000000.bin -o city0\n"
       "  planemap simulate street --sensor velodyne --trajectory --num-scans 20 --step 2 -o street\n"
       "  planemap city street/scan_*.pcd --poses street/poses.txt -o street_city --labels-out\n"
-      "  planemap city kitti/*.bin -o city --state city.state --resume   # after an interruption\n"
+      "  planemap city kitti/*.bin -o city --threads 0 --state city.state --resume   # all cores; after an interruption\n"
       "  planemap --config my.yaml city scans/*.las -o city   # parameters: the city: section of `planemap config`");
   command->callback([&context] { run_city(options, context); });
 }

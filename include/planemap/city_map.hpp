@@ -101,6 +101,11 @@ struct CityMapConfig {
   int ground_sample_stride = 4;
   CityOutlineSettings outline;                ///< Step 4.
   CityMergeSettings merge;                    ///< Step 5.
+  /// Threads of one update: the planes of the non-ground and of the ground points are found side
+  /// by side, the segments' cells and outlines in parallel. 1 (the default): the caller's thread
+  /// only; 0: all cores; at most kMaxThreads. The result is the same for every value.
+  int num_threads = 1;
+  static constexpr int kMaxThreads = 256;
 
   /// @throws InvalidArgument naming the first out-of-range parameter ("city: merge.max_angle_deg ...").
   void validate() const;
@@ -110,7 +115,8 @@ struct CityMapConfig {
 struct CityScanResult {
   /// Its ground (kind "ground", largest first) and plane segments (kind "plane") in the map frame,
   /// each with its id in the global map (after this scan's merges), plane, outline and convex
-  /// pieces; timings_ms per stage: ground, planes, ground_planes, outlines, merge, total.
+  /// pieces; timings_ms per stage: ground, planes, ground_planes, cells, outlines, merge, total
+  /// (with num_threads >= 2, planes and ground_planes run side by side: their sum exceeds the total).
   RegionsDocument local;
   std::vector<std::int32_t> labels;     ///< Per input point: -1 unassigned, else the region id.
   std::vector<std::size_t> obstacles;   ///< Finite points in no region (ascending).

@@ -104,10 +104,12 @@ struct PlaneSegmentation {
 /// Splits every plane of @p planes into Mean Shift segments in the plane's 2D frame
 /// (geometry::make_plane_frame anchored at the plane's centroid).
 /// @param points the points @p planes was extracted from.
-/// @throws InvalidArgument for bad settings or an inlier index out of range.
+/// @param num_threads planes are segmented on up to this many threads (0: all cores); the result
+///        is the same for every value.
+/// @throws InvalidArgument for bad settings, an inlier index out of range or num_threads < 0.
 /// @note Units: metres.
 [[nodiscard]] PlaneSegmentation segment_planes(const std::vector<Eigen::Vector3f>& points,
                                                const PlaneExtractionResult& planes,
-                                               const SegmentationSettings& settings = {});
+                                               const SegmentationSettings& settings = {}, int num_threads = 1);
 
 }  // namespace planemap

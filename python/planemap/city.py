@@ -355,6 +355,10 @@ class CityConfig(CheckedConfig):
         Step 4: outline polygons and convex pieces.
     merge : CityMergeSettings
         Step 5: fusion of local segments into the global map.
+    num_threads : int
+        Threads of one update (1: the calling thread only; 0: all cores). The planes of the
+        non-ground and of the ground points are found side by side, outlines in parallel; the
+        result is the same for every value.
     """
 
     ground: GroundSettings = field(default_factory=GroundSettings)
@@ -365,6 +369,7 @@ class CityConfig(CheckedConfig):
     ground_sample_stride: int = 4
     outline: CityOutlineSettings = field(default_factory=CityOutlineSettings)
     merge: CityMergeSettings = field(default_factory=CityMergeSettings)
+    num_threads: int = 1
 
     _check = staticmethod(_planemap.check_city_config)
 
@@ -389,7 +394,7 @@ class CityScanResult:
     frame : str
         ``"map"``.
     timings_ms : dict of str to float
-        ground, planes, ground_planes, outlines, merge, total.
+        ground, planes, ground_planes, cells, outlines, merge, total.
     """
 
     local: List[Region]

@@ -354,6 +354,7 @@ void visit(V& v, CityMapConfig& c) {
   v.section("ground_planes", [&](V& s) { visit(s, c.ground_planes); });
   v.section("ground_segments", [&](V& s) { visit(s, c.ground_segments); });
   v.field("ground_sample_stride", c.ground_sample_stride);
+  v.field("num_threads", c.num_threads);
   v.section("outline", [&](V& s) {
     s.field("segment_cell_m", c.outline.segment_cell_m);
     s.field("ground_cell_m", c.outline.ground_cell_m);

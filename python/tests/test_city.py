@@ -121,6 +121,8 @@ def test_city_bad_parameters_raise_value_error_naming_them():
     config = planemap.CityConfig(ground_sample_stride=0)
     with pytest.raises(ValueError, match="ground_sample_stride"):
         planemap.CityMapper(config)
+    with pytest.raises(ValueError, match=r"city: num_threads must be in \[0, 256\]"):
+        planemap.CityMapper(planemap.CityConfig(num_threads=-1))
     config = planemap.CityConfig()
     config.segments.mean_shift.bandwidth = -1.0
     with pytest.raises(ValueError, match=r"city: segments: .*bandwidth"):

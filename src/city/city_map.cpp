@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -14,6 +15,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "common/parallel.hpp"
 #include "planemap/atomic_file.hpp"
 #include "planemap/error.hpp"
 #include "planemap/plane_frame.hpp"
@@ -293,6 +295,10 @@ void CityMapConfig::validate() const {
   if (ground_sample_stride < 1) {
     throw InvalidArgument("city: ground_sample_stride must be >= 1, got " + std::to_string(ground_sample_stride));
   }
+  if (num_threads < 0 || num_threads > kMaxThreads) {
+    throw InvalidArgument("city: num_threads must be in [0, " + std::to_string(kMaxThreads) + "] (0: all cores), got " +
+                          std::to_string(num_threads));
+  }
 }
 
 struct CityMapper::State {
@@ -313,28 +319,48 @@ struct CityMapper::State {
 
 // Steps 2-3: planes and Mean Shift segments of the non-ground points (kind "plane") and, with their
 // own settings, of the ground points (kind "ground"); segments too small for an outline are dropped.
+// The two sets are independent: with num_threads >= 2 they are found side by side. Each stage's
+// timing is its own work (extraction + Mean Shift for "planes"), so with threads they overlap.
 std::vector<LocalSegment> CityMapper::State::local_segments(const PointCloud& scan, const Eigen::Isometry3d& T_map_cloud,
                                                             CityScanResult& result) {
   std::vector<std::size_t> ground_indices(result.ground.ground_indices.begin(), result.ground.ground_indices.end());
   std::vector<std::size_t> other;
   for (const std::size_t i : finite_indices(scan))
     if (result.ground.is_ground[i] == 0) other.push_back(i);
-  std::vector<LocalSegment> locals;
-  const auto add = [&](const PlaneSegmentation& segmentation, bool ground) {
-    for (const PlaneSegment& segment : segmentation.segments) {
-      LocalSegment local = to_local(segment, ground, scan, T_map_cloud, cell_side(ground, config.outline));
-      if (local.samples.size() >= static_cast<std::size_t>(config.outline.min_cells)) {
-        locals.push_back(std::move(local));
-      }
-    }
-  };
-  auto stage = Clock::now();
-  add(segment_planes(scan.points, extract_planes(scan, other, config.planes), config.segments), false);
-  result.local.timings_ms["planes"] = ms_since(stage);
-  stage = Clock::now();
-  add(ground_plane_segments(scan, ground_indices, config), true);
-  result.local.timings_ms["ground_planes"] = ms_since(stage);
-  return locals;
+  const int threads = parallel::thread_count(config.num_threads);
+  PlaneExtractionResult planes;
+  PlaneSegmentation ground_segments;
+  double planes_ms = 0.0, ground_planes_ms = 0.0;
+  // The extraction is sequential (each plane removes its inliers before the next seed): the ground's
+  // planes go beside it, then the Mean Shift of the planes' inliers is split plane by plane.
+  parallel::invoke_both(
+      threads,
+      [&] {
+        const auto stage = Clock::now();
+        planes = extract_planes(scan, other, config.planes);
+        planes_ms = ms_since(stage);
+      },
+      [&] {
+        const auto stage = Clock::now();
+        ground_segments = ground_plane_segments(scan, ground_indices, config);
+        ground_planes_ms = ms_since(stage);
+      });
+  const auto stage = Clock::now();
+  const PlaneSegmentation plane_segments = segment_planes(scan.points, planes, config.segments, threads);
+  result.local.timings_ms["planes"] = planes_ms + ms_since(stage);
+  result.local.timings_ms["ground_planes"] = ground_planes_ms;
+  // Each segment's cells and sums, in segment order: planes first, then the ground.
+  const auto cells_start = Clock::now();
+  const std::size_t num_planes = plane_segments.segments.size();
+  std::vector<LocalSegment> all(num_planes + ground_segments.segments.size());
+  parallel::for_each_index(all.size(), threads, [&](std::size_t k) {
+    const bool ground = k >= num_planes;
+    const PlaneSegment& segment = ground ? ground_segments.segments[k - num_planes] : plane_segments.segments[k];
+    all[k] = to_local(segment, ground, scan, T_map_cloud, cell_side(ground, config.outline));
+  });
+  std::erase_if(all, [&](const LocalSegment& local) { return local.samples.size() < static_cast<std::size_t>(config.outline.min_cells); });
+  result.local.timings_ms["cells"] = ms_since(cells_start);
+  return all;
 }
 
 // Same surface: normals within max_angle (both face the sensor), the local centroid and 90 % of its
@@ -433,8 +459,10 @@ RegionsDocument CityMapper::State::local_document(std::vector<LocalSegment>& loc
     local.id = resolve(local.id);
     groups[{local.ground ? 0 : 1, local.id}].push_back(&local);
   }
-  RegionsDocument document;
-  for (const auto& [key, members] : groups) {
+  const std::vector<std::pair<std::pair<int, std::int32_t>, std::vector<const LocalSegment*>>> ordered(groups.begin(), groups.end());
+  std::vector<PlanarRegion> regions(ordered.size());
+  parallel::for_each_index(ordered.size(), parallel::thread_count(config.num_threads), [&](std::size_t g) {
+    const auto& [key, members] = ordered[g];
     Sums sums;
     sums.anchor = members.front()->sums.anchor;
     for (const LocalSegment* m : members) sums.add(m->sums);
@@ -446,6 +474,10 @@ RegionsDocument CityMapper::State::local_document(std::vector<LocalSegment>& loc
     CellMap cells;
     for (const LocalSegment* m : members) add_points(cells, frame, m->samples, side);
     add_outline(region, frame, cell_means(cells), side, config.outline);
+    regions[g] = std::move(region);
+  });
+  RegionsDocument document;
+  for (PlanarRegion& region : regions) {
     // No outline (cells in a line, too few cells): not a surface of the local map.
     if (!region.boundary.empty()) document.regions.push_back(std::move(region));
   }

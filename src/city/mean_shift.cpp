@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "common/parallel.hpp"
 #include "planemap/error.hpp"
 #include "planemap/plane_frame.hpp"
 
@@ -387,10 +389,18 @@ MeanShiftResult mean_shift(const std::vector<Eigen::Vector2d>& points, const Mea
 }
 
 PlaneSegmentation segment_planes(const std::vector<Eigen::Vector3f>& points, const PlaneExtractionResult& planes,
-                                 const SegmentationSettings& settings) {
+                                 const SegmentationSettings& settings, int num_threads) {
   settings.validate();
+  if (num_threads < 0) throw InvalidArgument("segment_planes: num_threads must be >= 0, got " + std::to_string(num_threads));
+  // Plane by plane into its own slot, then joined in plane order: the same for any thread count.
+  std::vector<PlaneSegmentation> per_plane(planes.planes.size());
+  parallel::for_each_index(per_plane.size(), parallel::thread_count(num_threads),
+                           [&](std::size_t p) { segment_one_plane(points, planes, p, settings, per_plane[p]); });
   PlaneSegmentation out;
-  for (std::size_t p = 0; p < planes.planes.size(); ++p) segment_one_plane(points, planes, p, settings, out);
+  for (PlaneSegmentation& part : per_plane) {
+    std::move(part.segments.begin(), part.segments.end(), std::back_inserter(out.segments));
+    out.unsegmented.insert(out.unsegmented.end(), part.unsegmented.begin(), part.unsegmented.end());
+  }
   std::sort(out.unsegmented.begin(), out.unsegmented.end());
   return out;
 }

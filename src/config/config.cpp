@@ -122,6 +122,7 @@ void visit(Visitor& v, CityMapConfig& c) {
   v.field("merge_max_angle_deg", c.merge.max_angle_deg, "global merge: largest angle between normals [deg]");
   v.field("merge_max_offset_m", c.merge.max_offset_m, "global merge: centroid to plane distance [m]");
   v.field("merge_max_gap_m", c.merge.max_gap_m, "global merge: outlines this close merge [m]");
+  v.field("num_threads", c.num_threads, "threads of one scan's update (0: all cores); output is the same");
 }
 
 // Navigable space (`planemap navigable`): a wheeled robot's limits and the leaf tests.

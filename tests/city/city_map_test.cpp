@@ -350,6 +350,39 @@ TEST(CityMap, BadParametersAndInputsAreNamed) {
   EXPECT_THROW((void)mapper.update(cloud, bad), InvalidArgument);
   cloud.ring.assign(3, 0);  // not one per point
   EXPECT_THROW((void)mapper.update(cloud), InvalidArgument);
+  c = {};
+  c.num_threads = -1;
+  EXPECT_NE(message_of(c).find("num_threads"), std::string::npos) << message_of(c);
+}
+
+// Threads change the wall time only: the local maps of a drive, their labels and the global map
+// with 1, 2 and 3 threads are the same, bit for bit.
+TEST(CityMap, ThreadsGiveTheSameMaps) {
+  const Simulation sim = street(true, 4, 6.0);
+  const auto run = [&](int threads) {
+    CityMapConfig config;
+    config.num_threads = threads;
+    CityMapper mapper(config);
+    std::vector<std::string> out;
+    for (const SimulatedScan& scan : sim.scans) {
+      CityScanResult r = mapper.update(scan.cloud, scan.T_world_sensor);
+      r.local.timings_ms.clear();
+      out.push_back(to_json(r.local));
+      out.emplace_back(reinterpret_cast<const char*>(r.labels.data()), r.labels.size() * sizeof(std::int32_t));
+    }
+    RegionsDocument global = mapper.global_map();
+    global.timings_ms.clear();
+    out.push_back(to_json(global));
+    return out;
+  };
+  const std::vector<std::string> one = run(1);
+  ASSERT_EQ(one.size(), 2 * sim.scans.size() + 1);
+  EXPECT_GT(one.back().size(), 10000U);
+  for (const int threads : {2, 3}) {
+    const std::vector<std::string> many = run(threads);
+    ASSERT_EQ(many.size(), one.size());
+    for (std::size_t k = 0; k < one.size(); ++k) EXPECT_TRUE(many[k] == one[k]) << threads << " threads, part " << k;
+  }
 }
 
 

@@ -134,6 +134,11 @@ expect 2 "city: no input" -- "$planemap" city -o "$work/city3"
 printf 'city:\n  merge_max_angle_deg: 0\n' >"$work/city_bad.yaml"
 expect 2 "city: out-of-range config" -- "$planemap" --config "$work/city_bad.yaml" city "$work/street/scan_000000.pcd" -o "$work/city3"
 check "city: message names the parameter" grep -q "merge.max_angle_deg" "$work/err"
+expect 0 "city with 2 threads" -- "$planemap" --quiet city "$work/street"/scan_00000[01].pcd --poses "$work/street/poses.txt" \
+  -o "$work/city_threads" --labels-out --threads 2
+check "city: 2 threads give the same map and labels" bash -c "cmp -s <(sed '/\"timings_ms\"/,\$d' '$work/city/regions.json') \
+  <(sed '/\"timings_ms\"/,\$d' '$work/city_threads/regions.json') && diff -rq '$work/city/labels' '$work/city_threads/labels'"
+expect 2 "city: negative --threads" -- "$planemap" city "$work/street/scan_000000.pcd" --threads -1 -o "$work/city3"
 expect 3 "city: poses count mismatch" -- "$planemap" city "$work/street/scan_000000.pcd" --poses "$work/street/poses.txt" -o "$work/city3"
 
 # navigable: the stairs scan above, and the two-scan street drive with its poses.
