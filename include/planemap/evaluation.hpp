@@ -22,7 +22,7 @@ struct RegionEvaluationSettings {
   double outline_tolerance = 0.01;  ///< ... and within this of its outline [m].
   std::int32_t ground_id = 0;       ///< The ground face: excluded from the off-ground figures.
   int min_face_points = 100;        ///< Faces with fewer observed points are not scored for coverage/splits.
-  double min_majority = 0.8;        ///< A region spans two faces when its top face holds less than this.
+  double min_majority = 0.8;        ///< A region spans two faces when its top face (or non-planar object) holds less than this.
   /// Where the pipeline was asked to map (its bounding-box filter): only face points inside count as
   /// observed, for coverage and for min_face_points. Empty (the default) = everywhere.
   Eigen::AlignedBox3d observed_region;

@@ -93,6 +93,14 @@ struct FlyingPointFilterConfig {
   double max_angle_deg = 10.0;          ///< Segment-to-ray angle below which a pair is "in line" [deg], in (0, 90).
   double min_depth_jump = 0.05;         ///< Range difference above which a pair is a jump [m]. >= 0.
   bool use_columns = false;             ///< Organized: also test vertical neighbours (off: a grazing floor across rings would be cut).
+  /// Organized: a run of at least this many in-line pairs in a row along a scan line or down an
+  /// image column (scan line to scan line), with steady range steps, is a surface seen at a grazing
+  /// angle (a table top from across the room), not mixed returns, and keeps its points; 0: every
+  /// in-line pair rejects its farther point (the paper's test alone). Mixed returns come one or
+  /// two to a depth jump, at arbitrary depths.
+  int min_surface_run = 4;
+  /// Organized: consecutive range steps of such a run differ by at most this factor (>= 1).
+  double surface_max_step_ratio = 1.5;
   int max_neighbors = 4;                ///< Unorganized: nearest angular neighbours tested. >= 1.
   double max_neighbor_angle_deg = 0.5;  ///< Unorganized: angular search radius [deg], in (0, 10]; ~2 beam spacings.
   bool keep_organized = true;           ///< Organized input: rejected points become NaN.

@@ -51,6 +51,11 @@ class FlyingPointFilterConfig:
         Unorganized clouds: nearest angular neighbours tested, >= 1.
     max_neighbor_angle_deg : float
         Unorganized clouds: angular search radius [deg], in (0, 10].
+    min_surface_run : int
+        Organized clouds: a run of at least this many in-line pairs in a row along a scan line,
+        with steady range steps, is a surface seen at a grazing angle and keeps its points; 0: off.
+    surface_max_step_ratio : float
+        Organized clouds: consecutive range steps of such a run differ by at most this factor, >= 1.
     """
 
     max_angle_deg: float = 10.0
@@ -58,6 +63,8 @@ class FlyingPointFilterConfig:
     use_columns: bool = False
     max_neighbors: int = 4
     max_neighbor_angle_deg: float = 0.5
+    min_surface_run: int = 4
+    surface_max_step_ratio: float = 1.5
 
 
 @dataclass

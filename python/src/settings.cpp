@@ -190,6 +190,8 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("use_columns", c.flying_points.use_columns);
     s.field("max_neighbors", c.flying_points.max_neighbors);
     s.field("max_neighbor_angle_deg", c.flying_points.max_neighbor_angle_deg);
+    s.field("min_surface_run", c.flying_points.min_surface_run);
+    s.field("surface_max_step_ratio", c.flying_points.surface_max_step_ratio);
   });
   v.section("map", [&](V& s) { visit_map(s, c.map); });
   v.section("growing", [&](V& s) {

@@ -52,6 +52,10 @@ void visit(Visitor& v, FiltersSection& s) {
   v.field("use_flying_point_filter", s.c.use_flying_point_filter, "remove mixed returns at depth jumps (organized scans)");
   v.field("flying_max_angle_deg", s.c.flying_points.max_angle_deg, "segment-to-ray angle under which a pair is in line [deg]");
   v.field("flying_min_depth_jump", s.c.flying_points.min_depth_jump, "range difference that makes a jump [m]");
+  v.field("flying_min_surface_run", s.c.flying_points.min_surface_run,
+          "this many in-line pairs in a row with steady steps are a surface seen at a grazing angle, kept (0: off)");
+  v.field("flying_surface_max_step_ratio", s.c.flying_points.surface_max_step_ratio,
+          "steady steps: consecutive range steps of such a run differ by at most this factor");
   v.field("self_filter_bodies", s.c.self_filter.bodies,
           "robot self-filter: points inside these are removed; a list of {shape: box | sphere | capsule | cylinder, "
           "xyz: [m], rpy_deg: [roll, pitch, yaw], half_extents: [m] (box), radius: m, half_length: m (capsule, cylinder: "

@@ -64,7 +64,10 @@ struct RegionTruth {
   bool ground = false;
 };
 
-// Which true face the region's points mostly lie on (the simulator labels every point).
+// Which true face the region's points mostly lie on (the simulator labels every point). The
+// majority is taken over faces and non-planar objects alike: a region on a barrel's mantle that
+// holds a few points of its lid lies on the barrel, not on the lid (majority_face -1, no normal
+// error; its polygons count as off every true face).
 std::map<std::int32_t, RegionTruth> match_regions(const std::vector<PointCloud>& clouds, const std::vector<std::int32_t>& labels,
                                                   const GroundTruth& truth, std::int32_t ground_id) {
   std::map<std::int32_t, std::map<std::int32_t, std::size_t>> counts;
@@ -81,9 +84,10 @@ std::map<std::int32_t, RegionTruth> match_regions(const std::vector<PointCloud>&
     RegionTruth match;
     for (const auto& [face, n] : by_face) {
       total += n;
-      if (n > best && truth.find_face(face) != nullptr) {
+      const bool is_face = truth.find_face(face) != nullptr;
+      if (n > best && (is_face || truth.find_object(face) != nullptr)) {
         best = n;
-        match.majority_face = face;
+        match.majority_face = is_face ? face : -1;
       }
     }
     match.majority_fraction = total ? static_cast<double>(best) / static_cast<double>(total) : 0.0;

@@ -109,20 +109,68 @@ std::ptrdiff_t shadowed_point(const std::vector<Ray>& rays, std::size_t a, std::
   return cosine > cos_max_angle ? static_cast<std::ptrdiff_t>(far) : -1;
 }
 
+// Two range steps that continue one surface: the same direction, neither more than max_ratio
+// times the other. Along a surface seen at a grazing angle the steps grow slowly with the range; a
+// mixed return splits one jump into two arbitrary parts and stands out against the steps before it.
+bool steady_steps(float a, float b, float max_ratio) {
+  if ((a > 0.0F) != (b > 0.0F)) return false;
+  const float lo = std::min(std::abs(a), std::abs(b)), hi = std::max(std::abs(a), std::abs(b));
+  return hi <= max_ratio * lo;
+}
+
+// One line of the image (a scan line, or the same column across scan lines): @p count returns from
+// @p first, @p stride apart. Marks in @p grazed the points of every run of at least min_surface_run
+// neighbour pairs in a row across depth jumps, with steady range steps: a surface the rays graze (a
+// table top or a floor seen from across the room, each ray landing farther along it). Its pairs
+// fall in line with the rays or nearly (at 10 degrees of incidence some do and some do not), so the
+// run is told by its steps alone. Mixed returns come one or two to a jump, at arbitrary depths.
+void mark_grazed_runs(const std::vector<Ray>& rays, std::size_t first, std::size_t stride, std::size_t count,
+                      const FlyingPointFilterConfig& config, float min_jump, std::vector<std::uint8_t>& grazed) {
+  const auto at = [&](std::size_t k) { return first + k * stride; };
+  const auto step = [&](std::size_t k) { return rays[at(k + 1)].range - rays[at(k)].range; };
+  const auto is_jump = [&](std::size_t k) {
+    return rays[at(k)].valid() && rays[at(k + 1)].valid() && std::abs(step(k)) > min_jump;
+  };
+  const auto max_ratio = static_cast<float>(config.surface_max_step_ratio);
+  const auto min_run = static_cast<std::size_t>(config.min_surface_run);
+  for (std::size_t k = 0; k + 1 < count;) {
+    if (!is_jump(k)) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k + 1;  // the run of jump pairs [k, end)
+    while (end + 1 < count && is_jump(end) && steady_steps(step(end - 1), step(end), max_ratio)) ++end;
+    if (end - k >= min_run) {
+      for (std::size_t j = k; j <= end; ++j) grazed[at(j)] = 1;
+    }
+    k = end;
+  }
+}
+
+// Each pair of neighbours along a scan line (and down the columns with use_columns) in line with
+// the view ray across a depth jump rejects its farther point (the paper's test), unless that point
+// lies on a grazed surface along either image direction: a table top seen at 10 degrees is crossed
+// by one return per scan line, between the floor before and behind it, but continues down the
+// column from one scan line to the next.
 void flag_organized(const PointCloud& cloud, const std::vector<Ray>& rays, const FlyingPointFilterConfig& config,
                     std::vector<std::uint8_t>& keep) {
   const auto cos_max = static_cast<float>(std::cos(config.max_angle_deg * kDegToRad));
   const auto min_jump = static_cast<float>(config.min_depth_jump);
   const std::size_t width = cloud.width;
   const std::size_t height = cloud.height;
+  std::vector<std::uint8_t> grazed(cloud.size(), 0);
+  if (config.min_surface_run > 0) {
+    for (std::size_t row = 0; row < height; ++row) mark_grazed_runs(rays, row * width, 1, width, config, min_jump, grazed);
+    for (std::size_t col = 0; col < width; ++col) mark_grazed_runs(rays, col, width, height, config, min_jump, grazed);
+  }
   auto test = [&](std::size_t a, std::size_t b) {
     const std::ptrdiff_t rejected = shadowed_point(rays, a, b, cos_max, min_jump);
-    if (rejected >= 0) keep[static_cast<std::size_t>(rejected)] = 0;
+    if (rejected >= 0 && grazed[static_cast<std::size_t>(rejected)] == 0) keep[static_cast<std::size_t>(rejected)] = 0;
   };
   for (std::size_t row = 0; row < height; ++row) {
     for (std::size_t col = 0; col < width; ++col) {
       const std::size_t i = row * width + col;
-      if (col + 1 < width) test(i, i + 1);                         // scan-line neighbour
+      if (col + 1 < width) test(i, i + 1);                             // scan-line neighbour
       if (config.use_columns && row + 1 < height) test(i, i + width);  // next scan line
     }
   }
@@ -320,6 +368,9 @@ void FlyingPointFilterConfig::validate() const {
   require(std::isfinite(min_depth_jump) && min_depth_jump >= 0.0,
           "FlyingPointFilterConfig.min_depth_jump must be >= 0 and finite, got " + fmt(min_depth_jump));
   require(max_neighbors >= 1, "FlyingPointFilterConfig.max_neighbors must be >= 1, got " + std::to_string(max_neighbors));
+  require(min_surface_run >= 0, "FlyingPointFilterConfig.min_surface_run must be >= 0, got " + std::to_string(min_surface_run));
+  require(std::isfinite(surface_max_step_ratio) && surface_max_step_ratio >= 1.0,
+          "FlyingPointFilterConfig.surface_max_step_ratio must be finite and >= 1, got " + fmt(surface_max_step_ratio));
   require(max_neighbor_angle_deg > 0.0 && max_neighbor_angle_deg <= 10.0,
           "FlyingPointFilterConfig.max_neighbor_angle_deg must be in (0, 10], got " + fmt(max_neighbor_angle_deg));
 }

@@ -157,9 +157,19 @@ void add_mixed(SceneBuilder& b) {
               Eigen::Vector3d::UnitZ(), false, 1U << 3U, 0.5F);
   b.add_box("wall", {3.3, -1.5, 0.0}, {3.5, 1.5, 1.5}, false, 0.6F);
   const Eigen::Vector2d barrels[] = {{0.5, 0.6}, {1.1, 0.95}, {0.7, 1.6}};
+  constexpr double kBarrelHeight = 0.88, kBarrelRadius = 0.29;
   for (int k = 0; k < 3; ++k) {
     b.begin_object("barrel " + std::to_string(k));
-    b.add_cylinder({barrels[k].x(), barrels[k].y(), 0.0}, Eigen::Vector3d::UnitZ(), 0.88, 0.29, 0.35F);
+    b.add_cylinder({barrels[k].x(), barrels[k].y(), 0.0}, Eigen::Vector3d::UnitZ(), kBarrelHeight, kBarrelRadius, 0.35F);
+    // The lid is flat and a foot can stand on it: a face of its own. A 64-gon 0.1 mm above the
+    // cylinder's cap that circumscribes it (0.35 mm wider at its corners), so every ray that would
+    // reach the cap hits the lid.
+    constexpr int kLidCorners = 64;
+    std::vector<Eigen::Vector3d> lid;
+    for (const Eigen::Vector2d& q : regular_polygon(barrels[k], kBarrelRadius / std::cos(std::numbers::pi / kLidCorners), kLidCorners, 0.0)) {
+      lid.emplace_back(q.x(), q.y(), kBarrelHeight + 1e-4);
+    }
+    b.add_face("barrel " + std::to_string(k) + " top", lid, 0.35F);
   }
   add_table(b, "table", 1.8, 3.0, 0.3, 1.1, 0.76);
 }

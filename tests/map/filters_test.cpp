@@ -258,6 +258,50 @@ TEST(FlyingPointFilter, RemovesMixedPointsKeepsSurfacesOrganized) {
   EXPECT_EQ(filtered.count_finite(), kept.size());
 }
 
+// A wall the rays graze: its face y = 0.5 runs from x = 1 to 8 m beside the sensor, a far wall
+// stands at x = 20 m behind its end. Past x = 4.7 m the steps from one ray to the next along a scan
+// line exceed the 5 cm jump and lie within 10 deg of the rays, so the paper's pair test alone takes
+// the grazed wall for flying points. The first far-wall return after the near wall's end is replaced
+// by a mixed return halfway between the two.
+TEST(FlyingPointFilter, KeepsASurfaceTheRaysGrazeAndStillRemovesTheMixedReturnAtItsEnd) {
+  test::Scene scene;
+  scene.ground_z.reset();
+  scene.boxes.push_back({{1.0, 0.5, -5.0}, {8.0, 0.7, 5.0}});
+  scene.boxes.push_back({{20.0, -5.0, -5.0}, {20.2, 5.0, 5.0}});
+  const int rows = 4, cols = 300;
+  PointCloud cloud = test::scan_scene(scene, Eigen::Vector3d::Zero(), rows, cols, 0.02, 0.35, -0.01, 0.01, 0.005, 3);
+  std::vector<std::size_t> grazed, mixed;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c + 1 < cols; ++c) {
+      const std::size_t i = static_cast<std::size_t>(r * cols + c);
+      const float y = cloud.points[i].y(), x = cloud.points[i].x();
+      const bool on_wall = std::abs(y - 0.5F) < 0.05F && x < 8.5F;
+      if (on_wall && x > 5.0F) grazed.push_back(i);
+      if (x > 19.0F && cloud.points[i + 1].x() < 8.5F) {  // far wall, then the near wall's end
+        cloud.points[i] *= 0.5F * (8.0F / cloud.points[i].x() + 1.0F);
+        mixed.push_back(i);
+      }
+    }
+  }
+  ASSERT_GE(grazed.size(), 4U * 25U);
+  ASSERT_EQ(mixed.size(), 4U);
+  const auto kept_by = [&](const FlyingPointFilterConfig& config) {
+    const auto list = flying_point_filter_indices(cloud, config);
+    return std::set<std::size_t>(list.begin(), list.end());
+  };
+  const auto count_in = [](const std::set<std::size_t>& kept, const std::vector<std::size_t>& points) {
+    return static_cast<std::size_t>(std::count_if(points.begin(), points.end(), [&](std::size_t i) { return kept.count(i) != 0; }));
+  };
+  const std::set<std::size_t> kept = kept_by({});
+  EXPECT_GE(count_in(kept, grazed), grazed.size() * 97 / 100);
+  EXPECT_EQ(count_in(kept, mixed), 0U);
+  FlyingPointFilterConfig paper_only;
+  paper_only.min_surface_run = 0;
+  const std::set<std::size_t> kept_paper = kept_by(paper_only);
+  EXPECT_LE(count_in(kept_paper, grazed), grazed.size() / 5);
+  EXPECT_EQ(count_in(kept_paper, mixed), 0U);
+}
+
 TEST(FlyingPointFilter, UnorganizedFallbackUsesTheSphericalImage) {
   const FlyingScene scene = flying_scene();
   PointCloud shuffled = scene.cloud;
@@ -294,6 +338,12 @@ TEST(FlyingPointFilter, BadSettingsThrow) {
   EXPECT_THROW((void)flying_point_filter(grid_cloud(), config), InvalidArgument);
   config = {};
   config.max_neighbors = 0;
+  EXPECT_THROW((void)flying_point_filter(grid_cloud(), config), InvalidArgument);
+  config = {};
+  config.min_surface_run = -1;
+  EXPECT_THROW((void)flying_point_filter(grid_cloud(), config), InvalidArgument);
+  config = {};
+  config.surface_max_step_ratio = 0.9;
   EXPECT_THROW((void)flying_point_filter(grid_cloud(), config), InvalidArgument);
 }
 

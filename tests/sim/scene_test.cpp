@@ -158,6 +158,14 @@ TEST(Scenes, MixedAndRoomHaveTheirObjects) {
   EXPECT_GT(count_named(mixed, "wall"), 0);
   EXPECT_GT(count_named(mixed, "table top"), 0);
   EXPECT_EQ(count_objects(mixed, "barrel"), 3);
+  for (int k = 0; k < 3; ++k) {  // each barrel's lid is a steppable face at its height
+    const GroundTruthFace* lid = nullptr;
+    for (const auto& f : mixed.faces)
+      if (f.object == "barrel " + std::to_string(k) + " top") lid = &f;
+    ASSERT_NE(lid, nullptr) << k;
+    EXPECT_TRUE(lid->steppable);
+    EXPECT_NEAR(lid->offset, 0.88, 1e-3);
+  }
   const GroundTruth room = scene_ground_truth(SceneKind::kRoom);
   EXPECT_EQ(count_named(room, "wall "), 4);
   EXPECT_GT(count_named(room, "shelf board"), 0);
