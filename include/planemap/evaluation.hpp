@@ -42,7 +42,8 @@ struct RegionEvaluation {
   double polygon_area = 0.0;                ///< Convex polygon area of all regions.
   double off_ground_area = 0.0;             ///< ... of regions not matched to the ground.
   double off_ground_on_true_face = 0.0;     ///< Fraction of off_ground_area on a true face.
-  double over_nothing = 0.0;                ///< Fraction of polygon_area near no face at all.
+  double over_nothing = 0.0;                ///< Fraction of polygon_area near no face and no non-planar object's points
+                                            ///< (within max_face_distance): where a foot would fall.
   double mean_steppable_coverage = 0.0;     ///< Mean over scored steppable faces of covered observed area.
   int scored_steppable_faces = 0;
   double median_normal_error_deg = 0.0;     ///< Off-ground regions vs their majority face.

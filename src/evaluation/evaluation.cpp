@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <unordered_map>
 
 #include "planemap/concave_hull.hpp"
 #include "planemap/plane_frame.hpp"
@@ -109,6 +110,46 @@ std::vector<FlatPolygon> observed_face(const GroundTruthFace& face, const std::v
   return parts;
 }
 
+// The labelled points of the non-planar objects (barrels, trees, cars), hashed by cells of the face
+// distance: a polygon sample near one of them lies on a surface (a barrel's mantle), though on no
+// planar face, and a foot put there does not fall.
+class ObjectPoints {
+ public:
+  ObjectPoints(const std::vector<PointCloud>& clouds, const GroundTruth& truth, double radius) : radius_(radius) {
+    for (const auto& cloud : clouds) {
+      if (!cloud.has_label()) continue;
+      for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (cloud.label[i] < 0 || !cloud.points[i].allFinite() || truth.find_object(cloud.label[i]) == nullptr) continue;
+        const Eigen::Vector3d p = cloud.world_point(i);
+        cells_[key(cell_of(p))].push_back(p);
+      }
+    }
+  }
+  /// Is an object point within the radius of @p p?
+  [[nodiscard]] bool near(const Eigen::Vector3d& p) const {
+    if (cells_.empty()) return false;
+    const Eigen::Vector3i c = cell_of(p);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (const auto& q : it->second)
+            if ((q - p).squaredNorm() <= radius_ * radius_) return true;
+        }
+    return false;
+  }
+
+ private:
+  [[nodiscard]] Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const { return (p / radius_).array().floor().cast<int>(); }
+  static std::uint64_t key(const Eigen::Vector3i& c) {
+    const auto field = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
+    return field(c.x()) | (field(c.y()) << 21) | (field(c.z()) << 42);
+  }
+  double radius_;
+  std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> cells_;
+};
+
 double median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
@@ -126,6 +167,7 @@ RegionEvaluation evaluate_regions(const RegionsDocument& regions, const std::vec
   std::vector<FlatPolygon> faces;
   for (const auto& face : truth.faces) faces.push_back(flatten(face.outline, face.normal, face.offset));
   const double sample_area = settings.sample_spacing * settings.sample_spacing;
+  const ObjectPoints objects(clouds, truth, settings.max_face_distance);
 
   // Polygon area on a true face / over nothing, and normal errors, region by region.
   std::vector<FlatPolygon> pieces;
@@ -146,7 +188,7 @@ RegionEvaluation evaluate_regions(const RegionsDocument& regions, const std::vec
           return on_polygon(f, sample, settings.max_face_distance, settings.outline_tolerance);
         });
         out.polygon_area += sample_area;
-        over_nothing += on_face ? 0.0 : sample_area;
+        over_nothing += on_face || objects.near(sample) ? 0.0 : sample_area;
         if (match.ground) continue;
         out.off_ground_area += sample_area;
         on_face_off_ground += on_face ? sample_area : 0.0;

@@ -70,6 +70,33 @@ TEST(Evaluation, APolygonOverTheEdgeIsOverNothingAndHalfCoverageIsHalf) {
   EXPECT_NEAR(e.mean_steppable_coverage, 0.5, 0.03);
 }
 
+// A flat strip on a barrel's mantle (a non-planar object: labelled points, no face) lies on no true
+// face, but it is over a surface: only the part of it away from the barrel's points is over nothing.
+TEST(Evaluation, APolygonOnANonPlanarObjectIsOffTheFacesButNotOverNothing) {
+  Scene scene = make_scene();
+  scene.truth.objects.push_back({7, "barrel 0"});
+  const std::size_t face_points = scene.cloud.size();
+  for (float y = 2.005F; y < 3.0F; y += 0.01F)
+    for (float z = 0.005F; z < 0.5F; z += 0.01F) {  // the mantle's points near x = 3, y 2 .. 3, z 0 .. 0.5
+      scene.cloud.points.emplace_back(3.0F, y, z);
+      scene.cloud.label.push_back(7);
+    }
+  scene.cloud.set_unorganized();
+  PlanarRegion strip;
+  strip.id = 9;
+  strip.normal = Eigen::Vector3d::UnitX();
+  strip.offset = 3.0;
+  strip.convex_polygons = {{{3.0, 2.0, 0.0}, {3.0, 3.0, 0.0}, {3.0, 3.0, 1.0}, {3.0, 2.0, 1.0}}};  // half above the points
+  RegionsDocument document;
+  document.regions = {strip};
+  std::vector<std::int32_t> labels(scene.cloud.size(), -1);
+  for (std::size_t i = face_points; i < scene.cloud.size(); ++i) labels[i] = 9;
+  const RegionEvaluation e = evaluate_regions(document, {scene.cloud}, labels, scene.truth);
+  EXPECT_NEAR(e.off_ground_on_true_face, 0.0, 1e-9);
+  EXPECT_NEAR(e.over_nothing, 0.5, 0.05);
+  EXPECT_EQ(e.regions_spanning_two_faces, 0);  // its points are all the barrel's
+}
+
 TEST(Evaluation, SplitsTiltsAndMixedRegionsAreCounted) {
   const Scene scene = make_scene();
   RegionsDocument document;
