@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
 #include <iostream>
 
 #include "planemap/evaluation.hpp"
+#include "planemap/filters.hpp"
 #include "planemap/planar_region_pipeline.hpp"
 
 namespace planemap {
@@ -65,6 +68,41 @@ TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
   EXPECT_LE(e.over_nothing, expected.max_over_nothing);
   EXPECT_GE(e.mean_steppable_coverage, expected.min_coverage);
   EXPECT_LE(e.median_normal_error_deg, expected.max_median_normal_error_deg);
+}
+
+// The flying-point filter on the same sweeps, with and without the grazed-surface runs: mixed
+// returns (label -1) and surface points it removes, counted from the C++ filter itself.
+TEST_P(SceneAccuracy, FlyingPointFilterKeepsGrazedSurfaces) {
+  SimulationConfig simulation;
+  simulation.scene = GetParam().scene;
+  simulation.range_noise_sigma = 0.01;
+  simulation.num_scans = 4;
+  const Simulation sim = simulate(simulation);
+  const auto removed = [&](const FlyingPointFilterConfig& config) {
+    std::array<std::size_t, 4> counts{};  // flying removed, flying, surface removed, surface
+    for (const auto& scan : sim.scans) {
+      const auto kept = flying_point_filter_indices(scan.cloud, config);
+      std::vector<std::uint8_t> keep(scan.cloud.size(), 0);
+      for (const std::size_t i : kept) keep[i] = 1;
+      for (std::size_t i = 0; i < scan.cloud.size(); ++i) {
+        if (!scan.cloud.points[i].allFinite()) continue;
+        const std::size_t base = scan.cloud.label[i] < 0 ? 0 : 2;
+        counts[base] += keep[i] ? 0 : 1;
+        ++counts[base + 1];
+      }
+    }
+    return counts;
+  };
+  FlyingPointFilterConfig paper_only;
+  paper_only.min_surface_run = 0;
+  const auto with_runs = removed({}), paper = removed(paper_only);
+  std::printf("[ measure  ] %s flying-point filter: mixed returns removed %zu of %zu (paper's test alone %zu), surface points "
+              "removed %zu of %zu = %.2f %% (paper's test alone %zu = %.2f %%)\n",
+              std::string(to_string(GetParam().scene)).c_str(), with_runs[0], with_runs[1], paper[0], with_runs[2], with_runs[3],
+              100.0 * static_cast<double>(with_runs[2]) / static_cast<double>(with_runs[3]), paper[2],
+              100.0 * static_cast<double>(paper[2]) / static_cast<double>(paper[3]));
+  EXPECT_GE(with_runs[0], paper[0] * 9 / 10);  // the runs spare few mixed returns ...
+  EXPECT_LE(with_runs[2], paper[2] / 2);       // ... and at least half the surface points it took
 }
 
 INSTANTIATE_TEST_SUITE_P(HeadLidar, SceneAccuracy,
