@@ -251,6 +251,9 @@ class RegionConfig(CheckedConfig):
     decomposition : ConvexDecompositionSettings
     min_hull_points : int
         Regions with fewer node samples get no polygon.
+    hull_alpha_spacing_factor : float
+        A region sampled more sparsely than its cells gets a wider alpha: this many times the mean
+        spacing of its node samples when that exceeds ``hull.alpha_radius``; 0: a fixed alpha.
 
     Notes
     -----
@@ -266,6 +269,7 @@ class RegionConfig(CheckedConfig):
     hull: ConcaveHullSettings = field(default_factory=ConcaveHullSettings)
     decomposition: ConvexDecompositionSettings = field(default_factory=ConvexDecompositionSettings)
     min_hull_points: int = 8
+    hull_alpha_spacing_factor: float = 2.5
 
     _check = staticmethod(_planemap.check_region_config)
 

@@ -213,6 +213,7 @@ void visit(V& v, PlanarRegionConfig& c) {
   v.section("hull", [&](V& s) { visit_hull(s, c.hull); });
   v.section("decomposition", [&](V& s) { visit_decomposition(s, c.decomposition); });
   v.field("min_hull_points", c.min_hull_points);
+  v.field("hull_alpha_spacing_factor", c.hull_alpha_spacing_factor);
 }
 
 template <typename V>

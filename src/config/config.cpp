@@ -102,6 +102,8 @@ void visit(Visitor& v, PolygonsSection& s) {
   v.field("simplify_tolerance", s.c.hull.simplify_tolerance, "Douglas-Peucker tolerance of the hull [m] (0: off)");
   v.field("concavity_tolerance", s.c.decomposition.concavity_tolerance, "Lien-Amato tau: notches shallower are kept [m]");
   v.field("min_hull_points", s.c.min_hull_points, "regions with fewer node samples get no polygon");
+  v.field("alpha_spacing_factor", s.c.hull_alpha_spacing_factor,
+          "sparse regions: alpha = this x the mean spacing of their samples, when wider (0: fixed alpha)");
 }
 
 // The city map (`planemap city`): the parameters one tunes per data set; the rest keep the

@@ -1,7 +1,9 @@
 #include "planemap/planar_region_pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <utility>
 #include <unordered_map>
 
@@ -49,12 +51,32 @@ struct KeyHash {
   }
 };
 
+// The alpha radius for a region's samples on its plane: the configured one, or hull_alpha_spacing_factor
+// times their mean spacing where they are sparser (a gap wider than twice the alpha is never
+// bridged, and the gaps between a far tread's scan lines are not gaps in the tread).
+double alpha_for(const geometry::PlaneFrame& frame, const std::vector<Eigen::Vector3d>& points, const PlanarRegionConfig& config) {
+  if (config.hull_alpha_spacing_factor <= 0.0) return config.hull.alpha_radius;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector2d q = frame.to_2d(p);
+    sum += q;
+    outer += q * q.transpose();
+  }
+  const double n = static_cast<double>(points.size());
+  const Eigen::Matrix2d covariance = outer / n - (sum / n) * (sum / n).transpose();
+  const double ellipse_area = 4.0 * std::numbers::pi * std::sqrt(std::max(covariance.determinant(), 0.0));
+  return std::max(config.hull.alpha_radius, config.hull_alpha_spacing_factor * std::sqrt(ellipse_area / n));
+}
+
 // Step 5: alpha-shape concave hull of the region's points on its plane, then the approximate convex
 // decomposition; both lifted back to 3D.
 void add_polygons(PlanarRegion& region, const std::vector<Eigen::Vector3d>& points, const PlanarRegionConfig& config) {
   if (static_cast<int>(points.size()) < config.min_hull_points) return;
   const geometry::PlaneFrame frame = geometry::make_plane_frame(region.normal, region.offset, region.centroid);
-  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(frame, points, config.hull);
+  geometry::ConcaveHullSettings hull_settings = config.hull;
+  hull_settings.alpha_radius = alpha_for(frame, points, config);
+  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(frame, points, hull_settings);
   if (hull.empty()) return;
   geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(frame, hull.boundary(), config.decomposition);
   region.area = lifted.area;
@@ -94,6 +116,10 @@ void PlanarRegionConfig::validate() const {
     throw InvalidArgument("planar regions: hull.alpha_radius must be > 0 m, got " + std::to_string(hull.alpha_radius));
   }
   if (min_hull_points < 3) throw InvalidArgument("planar regions: min_hull_points must be >= 3");
+  if (!(hull_alpha_spacing_factor >= 0.0) || !std::isfinite(hull_alpha_spacing_factor)) {
+    throw InvalidArgument("planar regions: hull_alpha_spacing_factor must be finite and >= 0, got " +
+                          std::to_string(hull_alpha_spacing_factor));
+  }
 }
 
 PlanarRegionPipeline::PlanarRegionPipeline(const PlanarRegionConfig& config)

@@ -107,13 +107,13 @@ TEST_P(SceneAccuracy, FlyingPointFilterKeepsGrazedSurfaces) {
 
 INSTANTIATE_TEST_SUITE_P(HeadLidar, SceneAccuracy,
                          // Measured on 2026-12-14 (session 7, barrel lids in the ground truth, grazed
-                         // surfaces kept by the flying-point filter): stairs 1.000 / 0.000 / 0.75 / 0.25 deg,
-                         // cinder 1.000 / 0.000 / 0.92 / 0.90 deg, stones 0.997 / 0.0004 / 0.88 / 0.48 deg,
-                         // mixed 0.84 / 0.09 / 0.90 / 0.06 deg.
-                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.01, 0.72, 0.4},
+                         // surfaces kept by the flying-point filter, alpha widened for sparse regions):
+                         // stairs 1.000 / 0.000 / 0.79 / 0.25 deg, cinder 1.000 / 0.0001 / 0.92 / 0.90 deg,
+                         // stones 0.993 / 0.001 / 0.89 / 0.48 deg, mixed 0.84 / 0.0007 / 0.92 / 0.06 deg.
+                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.01, 0.75, 0.4},
                                            SceneExpectation{SceneKind::kCinder, 0.99, 0.01, 0.88, 1.1},
-                                           SceneExpectation{SceneKind::kStones, 0.99, 0.01, 0.84, 0.6},
-                                           SceneExpectation{SceneKind::kMixed, 0.80, 0.12, 0.88, 0.3}),
+                                           SceneExpectation{SceneKind::kStones, 0.99, 0.01, 0.85, 0.6},
+                                           SceneExpectation{SceneKind::kMixed, 0.80, 0.01, 0.88, 0.3}),
                          [](const auto& test_info) { return std::string(to_string(test_info.param.scene)); });
 
 }  // namespace
