@@ -69,6 +69,48 @@ double alpha_for(const geometry::PlaneFrame& frame, const std::vector<Eigen::Vec
   return std::max(config.hull.alpha_radius, config.hull_alpha_spacing_factor * std::sqrt(ellipse_area / n));
 }
 
+// The samples the alpha shape needs: every sample within two cells of an empty cell of the region's
+// grid on its plane (cells of the map's resolution), and deeper inside only those of every other cell
+// in both directions. Those interior samples leave no empty circle wider than about 2.1 cells, so
+// with an alpha of at least 2.5 cells every triangle inside stays in the shape and the union is the
+// region's as before, from a quarter of its interior samples: the Delaunay triangulation of the
+// ground's tens of thousands of samples was most of the polygon stage. Smaller alphas, or regions
+// too large for the grid, keep every sample.
+std::vector<Eigen::Vector2d> hull_samples(const std::vector<Eigen::Vector2d>& flat, double resolution, double alpha) {
+  constexpr int kBand = 2;
+  constexpr std::size_t kMaxGridCells = std::size_t{1} << 24;
+  if (alpha < 2.5 * resolution * (1.0 - 1e-9) || flat.size() < 64) return flat;
+  Eigen::Vector2d low = flat.front(), high = flat.front();
+  for (const auto& q : flat) low = low.cwiseMin(q), high = high.cwiseMax(q);
+  low.array() -= (kBand + 1) * resolution;
+  const auto nx = static_cast<std::size_t>((high.x() - low.x()) / resolution) + kBand + 2;
+  const auto ny = static_cast<std::size_t>((high.y() - low.y()) / resolution) + kBand + 2;
+  if (nx * ny > kMaxGridCells) return flat;
+  const auto cell_of = [&](const Eigen::Vector2d& q) {
+    return std::pair<std::size_t, std::size_t>{static_cast<std::size_t>((q.x() - low.x()) / resolution),
+                                               static_cast<std::size_t>((q.y() - low.y()) / resolution)};
+  };
+  // Occupancy, then its summed-area table: the samples in any box of cells in four reads.
+  std::vector<std::uint32_t> sums((nx + 1) * (ny + 1), 0);
+  const auto at = [&](std::size_t x, std::size_t y) -> std::uint32_t& { return sums[y * (nx + 1) + x]; };
+  for (const auto& q : flat) {
+    const auto [x, y] = cell_of(q);
+    at(x + 1, y + 1) = 1;
+  }
+  for (std::size_t y = 1; y <= ny; ++y)
+    for (std::size_t x = 1; x <= nx; ++x) at(x, y) += at(x - 1, y) + at(x, y - 1) - at(x - 1, y - 1);
+  constexpr std::uint32_t kFull = (2 * kBand + 1) * (2 * kBand + 1);
+  std::vector<Eigen::Vector2d> kept;
+  kept.reserve(flat.size());
+  for (const auto& q : flat) {
+    const auto [x, y] = cell_of(q);  // >= kBand + 1 from the grid's low edge, < n - kBand - 1 from its high one
+    const std::uint32_t occupied = at(x + kBand + 1, y + kBand + 1) - at(x - kBand, y + kBand + 1) -
+                                   at(x + kBand + 1, y - kBand) + at(x - kBand, y - kBand);
+    if (occupied < kFull || (x % 2 == 0 && y % 2 == 0)) kept.push_back(q);
+  }
+  return kept;
+}
+
 // Step 5: alpha-shape concave hull of the region's points on its plane, then the approximate convex
 // decomposition; both lifted back to 3D.
 void add_polygons(PlanarRegion& region, const std::vector<Eigen::Vector3d>& points, const PlanarRegionConfig& config) {
@@ -76,7 +118,8 @@ void add_polygons(PlanarRegion& region, const std::vector<Eigen::Vector3d>& poin
   const geometry::PlaneFrame frame = geometry::make_plane_frame(region.normal, region.offset, region.centroid);
   geometry::ConcaveHullSettings hull_settings = config.hull;
   hull_settings.alpha_radius = alpha_for(frame, points, config);
-  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(frame, points, hull_settings);
+  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(
+      hull_samples(geometry::project(frame, points), config.map.resolution, hull_settings.alpha_radius), hull_settings);
   if (hull.empty()) return;
   geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(frame, hull.boundary(), config.decomposition);
   region.area = lifted.area;

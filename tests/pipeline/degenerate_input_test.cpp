@@ -79,6 +79,34 @@ TEST(DegenerateInput, NoiselessPlaneIsOneExactRegion) {
   EXPECT_LE(region.area, 1.0);  // an inner approximation of the observed square
 }
 
+// The hull of a dense region is computed from its samples near the rim and a quarter of the others
+// (alpha >= 2.5 cells); its outline, hole included, is that of all samples. 2.49 cells keeps every
+// sample: the two polygons must agree to a fraction of a cell.
+TEST(DegenerateInput, ThinnedHullSamplesKeepTheOutlineAndTheHole) {
+  std::vector<Eigen::Vector3f> holed;
+  for (const Eigen::Vector3f& p : square(0.0F, 0.0F))
+    if (!(p.x() > 0.4F && p.x() < 0.7F && p.y() > 0.3F && p.y() < 0.6F)) holed.push_back(p);  // a 30 x 30 cm hole
+  const auto region_with_alpha = [&](double alpha) {
+    PlanarRegionConfig config;
+    config.hull.alpha_radius = alpha;
+    PlanarRegionPipeline pipeline(config);
+    const PlanarRegionResult result = pipeline.update(unorganized(holed));
+    EXPECT_EQ(result.document.regions.size(), 1U) << alpha;
+    return result.document.regions.empty() ? PlanarRegion{} : result.document.regions.front();
+  };
+  const PlanarRegion thinned = region_with_alpha(0.05), whole = region_with_alpha(0.0498);
+  ASSERT_EQ(thinned.holes.size(), 1U);
+  ASSERT_EQ(whole.holes.size(), 1U);
+  EXPECT_NEAR(thinned.area, 1.0 - 0.09, 0.07);  // an inner approximation: about a cell in from every rim
+  EXPECT_NEAR(thinned.area, whole.area, 0.005);
+  for (const Eigen::Vector3d& v : thinned.holes.front()) {  // the hole's rim where the samples stop
+    EXPECT_GT(v.x(), 0.38);
+    EXPECT_LT(v.x(), 0.72);
+    EXPECT_GT(v.y(), 0.28);
+    EXPECT_LT(v.y(), 0.62);
+  }
+}
+
 TEST(DegenerateInput, NaNAndInfinitePointsAreIgnored) {
   std::vector<Eigen::Vector3f> points = square(0.0F, 0.002F);
   PlanarRegionPipeline clean_pipeline;
