@@ -35,9 +35,9 @@ struct PlanarRegionConfig {
   geometry::ConvexDecompositionSettings decomposition{.concavity_tolerance = 0.01};
   int min_hull_points = 8;                   ///< Regions with fewer points get no polygon.
   /// A region sampled more sparsely than its cells (a far tread between scan lines 10 cm apart)
-  /// gets a wider alpha: this many times the mean spacing of its node samples, sqrt(area of their
-  /// 2-sigma ellipse / count), when that exceeds hull.alpha_radius. At 2.5 a fully sampled 2 cm
-  /// surface keeps the 5 cm alpha. 0: hull.alpha_radius for every region.
+  /// gets a wider alpha: this many times the mean spacing of its node samples, sqrt(footprint /
+  /// count) with the footprint in cells of 4 map cells, when that exceeds hull.alpha_radius. At 2.5
+  /// a fully sampled 2 cm surface keeps about the 5 cm alpha. 0: hull.alpha_radius for every region.
   double hull_alpha_spacing_factor = 2.5;
 
   /// @throws InvalidArgument naming the first out-of-range parameter.

@@ -149,9 +149,8 @@ void mark_grazed_runs(const std::vector<Ray>& rays, std::size_t first, std::size
 
 // Each pair of neighbours along a scan line (and down the columns with use_columns) in line with
 // the view ray across a depth jump rejects its farther point (the paper's test), unless that point
-// lies on a grazed surface along either image direction: a table top seen at 10 degrees is crossed
-// by one return per scan line, between the floor before and behind it, but continues down the
-// column from one scan line to the next.
+// lies on a grazed surface along either image direction: which way a surface is grazed depends on
+// how the scan lines cross it, and a narrow tread may give a scan line only two or three returns.
 void flag_organized(const PointCloud& cloud, const std::vector<Ray>& rays, const FlyingPointFilterConfig& config,
                     std::vector<std::uint8_t>& keep) {
   const auto cos_max = static_cast<float>(std::cos(config.max_angle_deg * kDegToRad));

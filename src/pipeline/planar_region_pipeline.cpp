@@ -53,20 +53,24 @@ struct KeyHash {
 
 // The alpha radius for a region's samples on its plane: the configured one, or hull_alpha_spacing_factor
 // times their mean spacing where they are sparser (a gap wider than twice the alpha is never
-// bridged, and the gaps between a far tread's scan lines are not gaps in the tread).
-double alpha_for(const geometry::PlaneFrame& frame, const std::vector<Eigen::Vector3d>& points, const PlanarRegionConfig& config) {
-  if (config.hull_alpha_spacing_factor <= 0.0) return config.hull.alpha_radius;
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
-  for (const auto& p : points) {
-    const Eigen::Vector2d q = frame.to_2d(p);
-    sum += q;
-    outer += q * q.transpose();
+// bridged, and the gaps between a far tread's scan lines are not gaps in the tread). The spacing is
+// sqrt(footprint / samples), the footprint counted in cells of four map cells: wide enough to be
+// whole across a far tread's scan lines, and it follows an L- or U-shaped region where an ellipse
+// would take in what lies between its arms.
+double alpha_for(const std::vector<Eigen::Vector2d>& flat, const PlanarRegionConfig& config) {
+  if (config.hull_alpha_spacing_factor <= 0.0 || flat.empty()) return config.hull.alpha_radius;
+  const double cell = 4.0 * config.map.resolution;
+  std::vector<std::uint64_t> cells;
+  cells.reserve(flat.size());
+  for (const auto& q : flat) {
+    const auto a = static_cast<std::int64_t>(std::floor(q.x() / cell)) + (std::int64_t{1} << 31);
+    const auto b = static_cast<std::int64_t>(std::floor(q.y() / cell)) + (std::int64_t{1} << 31);
+    cells.push_back((static_cast<std::uint64_t>(a) << 32) | (static_cast<std::uint64_t>(b) & 0xFFFFFFFFU));
   }
-  const double n = static_cast<double>(points.size());
-  const Eigen::Matrix2d covariance = outer / n - (sum / n) * (sum / n).transpose();
-  const double ellipse_area = 4.0 * std::numbers::pi * std::sqrt(std::max(covariance.determinant(), 0.0));
-  return std::max(config.hull.alpha_radius, config.hull_alpha_spacing_factor * std::sqrt(ellipse_area / n));
+  std::sort(cells.begin(), cells.end());
+  const auto footprint_cells = static_cast<double>(std::unique(cells.begin(), cells.end()) - cells.begin());
+  const double spacing = std::sqrt(footprint_cells * cell * cell / static_cast<double>(flat.size()));
+  return std::max(config.hull.alpha_radius, config.hull_alpha_spacing_factor * spacing);
 }
 
 // The samples the alpha shape needs: every sample within two cells of an empty cell of the region's
@@ -116,10 +120,11 @@ std::vector<Eigen::Vector2d> hull_samples(const std::vector<Eigen::Vector2d>& fl
 void add_polygons(PlanarRegion& region, const std::vector<Eigen::Vector3d>& points, const PlanarRegionConfig& config) {
   if (static_cast<int>(points.size()) < config.min_hull_points) return;
   const geometry::PlaneFrame frame = geometry::make_plane_frame(region.normal, region.offset, region.centroid);
+  const std::vector<Eigen::Vector2d> flat = geometry::project(frame, points);
   geometry::ConcaveHullSettings hull_settings = config.hull;
-  hull_settings.alpha_radius = alpha_for(frame, points, config);
-  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(
-      hull_samples(geometry::project(frame, points), config.map.resolution, hull_settings.alpha_radius), hull_settings);
+  hull_settings.alpha_radius = alpha_for(flat, config);
+  const geometry::ConcaveHullResult hull =
+      geometry::compute_concave_hull(hull_samples(flat, config.map.resolution, hull_settings.alpha_radius), hull_settings);
   if (hull.empty()) return;
   geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(frame, hull.boundary(), config.decomposition);
   region.area = lifted.area;

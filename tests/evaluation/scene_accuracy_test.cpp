@@ -108,8 +108,8 @@ TEST_P(SceneAccuracy, FlyingPointFilterKeepsGrazedSurfaces) {
 INSTANTIATE_TEST_SUITE_P(HeadLidar, SceneAccuracy,
                          // Measured on 2026-12-14 (session 7, barrel lids in the ground truth, grazed
                          // surfaces kept by the flying-point filter, alpha widened for sparse regions):
-                         // stairs 1.000 / 0.000 / 0.79 / 0.25 deg, cinder 1.000 / 0.0001 / 0.92 / 0.90 deg,
-                         // stones 0.993 / 0.001 / 0.89 / 0.48 deg, mixed 0.84 / 0.0007 / 0.92 / 0.06 deg.
+                         // stairs 1.000 / 0.000 / 0.79 / 0.25 deg, cinder 0.9995 / 0.0002 / 0.92 / 0.90 deg,
+                         // stones 0.992 / 0.0014 / 0.89 / 0.48 deg, mixed 0.83 / 0.0009 / 0.92 / 0.06 deg.
                          ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.01, 0.75, 0.4},
                                            SceneExpectation{SceneKind::kCinder, 0.99, 0.01, 0.88, 1.1},
                                            SceneExpectation{SceneKind::kStones, 0.99, 0.01, 0.85, 0.6},
