@@ -80,7 +80,7 @@ double alpha_for(const std::vector<Eigen::Vector2d>& flat, const PlanarRegionCon
 // region's as before, from a quarter of its interior samples: the Delaunay triangulation of the
 // ground's tens of thousands of samples was most of the polygon stage. Smaller alphas, or regions
 // too large for the grid, keep every sample.
-std::vector<Eigen::Vector2d> hull_samples(const std::vector<Eigen::Vector2d>& flat, double resolution, double alpha) {
+std::vector<Eigen::Vector2d> hull_samples(std::vector<Eigen::Vector2d> flat, double resolution, double alpha) {
   constexpr int kBand = 2;
   constexpr std::size_t kMaxGridCells = std::size_t{1} << 24;
   if (alpha < 2.5 * resolution * (1.0 - 1e-9) || flat.size() < 64) return flat;
@@ -120,11 +120,11 @@ std::vector<Eigen::Vector2d> hull_samples(const std::vector<Eigen::Vector2d>& fl
 void add_polygons(PlanarRegion& region, const std::vector<Eigen::Vector3d>& points, const PlanarRegionConfig& config) {
   if (static_cast<int>(points.size()) < config.min_hull_points) return;
   const geometry::PlaneFrame frame = geometry::make_plane_frame(region.normal, region.offset, region.centroid);
-  const std::vector<Eigen::Vector2d> flat = geometry::project(frame, points);
+  std::vector<Eigen::Vector2d> flat = geometry::project(frame, points);
   geometry::ConcaveHullSettings hull_settings = config.hull;
   hull_settings.alpha_radius = alpha_for(flat, config);
-  const geometry::ConcaveHullResult hull =
-      geometry::compute_concave_hull(hull_samples(flat, config.map.resolution, hull_settings.alpha_radius), hull_settings);
+  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(
+      hull_samples(std::move(flat), config.map.resolution, hull_settings.alpha_radius), hull_settings);
   if (hull.empty()) return;
   geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(frame, hull.boundary(), config.decomposition);
   region.area = lifted.area;

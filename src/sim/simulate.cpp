@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/parallel.hpp"
 #include "planemap/error.hpp"
 #include "planemap/simulate.hpp"
 #include "random.hpp"
@@ -248,11 +249,6 @@ SimulatedScan simulate_scan(const sim::Scene& scene, const sim::SensorModel& s, 
   return scan;
 }
 
-int thread_count(int requested) {
-  if (requested > 0) return requested;
-  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
-
 }  // namespace
 
 Simulation simulate(const SimulationConfig& config) { return simulate(config, SimulationProgress{}); }
@@ -268,7 +264,7 @@ Simulation simulate(const SimulationConfig& config, const SimulationProgress& pr
   std::mt19937_64 engine(config.seed);
   Simulation out;
   out.config = config;
-  const int threads = thread_count(config.num_threads);
+  const int threads = parallel::thread_count(config.num_threads);
   // A head LIDAR standing still keeps spinning: its scans interleave their lines, so that the map
   // of a stationary sequence fills in (the paper accumulates sweeps this way).
   const auto poses = sensor_poses(config, scene, sensor);
