@@ -225,7 +225,8 @@ double surface_variance(const Surface& surface) {
   const Eigen::Matrix3d covariance = surface.all.covariance();
   const double trace = covariance.trace();
   if (!(trace > 0.0)) return 0.0;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance, Eigen::EigenvaluesOnly);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(covariance, Eigen::EigenvaluesOnly);  // closed form: a 3x3 needs no iterations
   return std::max(solver.eigenvalues()[0], 0.0) / trace;
 }
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 #include <utility>
-#include <unordered_map>
 
+#include "common/flat_table.hpp"
 #include "planemap/error.hpp"
 #include "planemap/plane_frame.hpp"
 #include "planemap/polygon.hpp"
@@ -43,13 +43,6 @@ std::vector<SurfaceNode> surface_nodes(const OccupancyMap& map) {
   });
   return nodes;
 }
-
-struct KeyHash {
-  std::size_t operator()(const Eigen::Vector3i& k) const noexcept {
-    return static_cast<std::size_t>(k.x()) * 73856093U ^ static_cast<std::size_t>(k.y()) * 19349663U ^
-           static_cast<std::size_t>(k.z()) * 83492791U;
-  }
-};
 
 // The alpha radius for a region's samples on its plane: the configured one, or hull_alpha_spacing_factor
 // times their mean spacing where they are sparser (a gap wider than twice the alpha is never
@@ -201,16 +194,13 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
   // 4. Node propagation (Algorithm 1), incremental.
   stage = Clock::now();
   const std::vector<GrownRegion>& grown = grower_.update(nodes);
-  std::unordered_map<Eigen::Vector3i, std::int32_t, KeyHash> region_of_key;
-  region_of_key.reserve(nodes.size());
-  for (std::size_t n = 0; n < nodes.size(); ++n)
-    if (grower_.node_labels()[n] >= 0) region_of_key.emplace(nodes[n].key, grower_.node_labels()[n]);
   timings["segment"] = ms_since(stage);
 
   // 5. Polygons from the node means: one sample per cell, inside the observed surface, and the same
   //    whether the cells were filled by this scan or by earlier ones.
   stage = Clock::now();
-  std::unordered_map<std::int32_t, bool> has_polygon;
+  common::FlatTable<std::int32_t> region_of_key;  // the cells of the regions that got a polygon
+  region_of_key.reset(nodes.size());
   for (const GrownRegion& grown_region : grown) {
     PlanarRegion region;
     region.id = grown_region.id;
@@ -222,15 +212,24 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
     means.reserve(grown_region.nodes.size());
     for (const std::int32_t n : grown_region.nodes) means.push_back(nodes[static_cast<std::size_t>(n)].mean);
     add_polygons(region, means, config_);
-    has_polygon[region.id] = !region.boundary.empty();
-    if (!region.boundary.empty()) result.document.regions.push_back(std::move(region));
+    if (region.boundary.empty()) continue;
+    for (const std::int32_t n : grown_region.nodes) (void)region_of_key.try_emplace(common::pack_key(nodes[static_cast<std::size_t>(n)].key), region.id);
+    result.document.regions.push_back(std::move(region));
   }
   timings["polygons"] = ms_since(stage);
 
   // Labels: each kept point takes the region of its cell, if that region made it into the output.
+  // Successive points of a scan line mostly share a cell: one lookup per run.
+  std::uint64_t last_key = ~std::uint64_t{0};
+  std::int32_t last_label = -1;
   for (std::size_t k = 0; k < kept.size(); ++k) {
-    const auto it = region_of_key.find(map_.key_at(points_map[k].cast<double>()));
-    if (it != region_of_key.end() && has_polygon[it->second]) result.labels[kept[k]] = it->second;
+    const std::uint64_t key = common::pack_key(map_.key_at(points_map[k].cast<double>()));
+    if (key != last_key) {
+      const std::int32_t* label = region_of_key.find(key);
+      last_key = key;
+      last_label = label == nullptr ? -1 : *label;
+    }
+    result.labels[kept[k]] = last_label;
   }
   timings["total"] = ms_since(start);
   return result;

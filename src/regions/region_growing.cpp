@@ -6,12 +6,15 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <bit>
 #include <cmath>
-#include <memory>
+#include <limits>
 #include <numeric>
+#include <optional>
 #include <utility>
 #include <string>
 
+#include "common/flat_table.hpp"
 #include "planemap/error.hpp"
 
 namespace planemap {
@@ -19,149 +22,26 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Integer cell coordinates packed into 63 bits (21 per axis, +-2^20 cells: +-21 km at 2 cm).
-std::uint64_t pack_key(const Eigen::Vector3i& key) {
-  const auto field = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFFU; };
-  return field(key.x()) | (field(key.y()) << 21) | (field(key.z()) << 42);
-}
+using common::pack_key;
 
-// Numbers distinct packed keys 0, 1, 2, ... in the order they are first inserted: open addressing
-// with linear probing, kept at most half full. Building with it costs one probe per key, where
-// sorting the keys to find the distinct ones cost more than the searches it served.
+// Numbers distinct packed keys 0, 1, 2, ... in the order they are first inserted (one probe per
+// key, where sorting the keys to find the distinct ones cost more than the searches it served).
 class KeyNumbering {
  public:
   [[nodiscard]] std::int32_t find(std::uint64_t packed) const {
-    for (std::size_t slot = hash(packed) & mask_;; slot = (slot + 1) & mask_) {
-      if (slots_[slot].number < 0) return -1;
-      if (slots_[slot].packed == packed) return slots_[slot].number;
-    }
+    const std::int32_t* number = table_.find(packed);
+    return number == nullptr ? -1 : *number;
   }
   std::int32_t insert(std::uint64_t packed) {
-    if (2 * (size_ + 1) > slots_.size()) grow();
-    std::size_t slot = hash(packed) & mask_;
-    for (; slots_[slot].number >= 0; slot = (slot + 1) & mask_) {
-      if (slots_[slot].packed == packed) return slots_[slot].number;
-    }
-    slots_[slot] = {packed, static_cast<std::int32_t>(size_)};
-    return static_cast<std::int32_t>(size_++);
+    const auto [number, inserted] = table_.try_emplace(packed, static_cast<std::int32_t>(size_));
+    if (inserted) ++size_;
+    return *number;
   }
   [[nodiscard]] std::size_t size() const noexcept { return size_; }
 
  private:
-  struct Slot {
-    std::uint64_t packed = 0;
-    std::int32_t number = -1;
-  };
-  static std::size_t hash(std::uint64_t key) {
-    key ^= key >> 33;
-    key *= 0xff51afd7ed558ccdULL;
-    key ^= key >> 33;
-    return static_cast<std::size_t>(key);
-  }
-  void grow() {
-    std::vector<Slot> old = std::move(slots_);
-    slots_.assign(std::max<std::size_t>(16, 2 * old.size()), Slot{});
-    mask_ = slots_.size() - 1;
-    for (const Slot& entry : old) {
-      if (entry.number < 0) continue;
-      std::size_t slot = hash(entry.packed) & mask_;
-      while (slots_[slot].number >= 0) slot = (slot + 1) & mask_;
-      slots_[slot] = entry;
-    }
-  }
-  std::vector<Slot> slots_ = std::vector<Slot>(16);
-  std::size_t mask_ = 15;
+  common::FlatTable<std::int32_t> table_;
   std::size_t size_ = 0;
-};
-
-// From a cell key to a node index: the neighbour searches do ~100 lookups per node, so this is the
-// hot loop of region growing. Two levels, like the map: a table of 4^3-cell bricks (small enough to
-// stay in cache), then the brick's dense array of node indices, so that the neighbours of a node
-// are a few cache lines away from each other instead of anywhere in one big hash table. 4^3 rather
-// than 8^3: the far, sparse surfaces fill few cells of a brick, and the 8^3 arrays of a 120k scan took
-// 35 MB (4^3: a sixth of the memory of a whole `planemap regions` run less, 3.5 % more instructions).
-class KeyIndex {
- public:
-  explicit KeyIndex(const std::vector<SurfaceNode>& nodes) {
-    std::vector<Eigen::Vector3i> keys;
-    keys.reserve(nodes.size());
-    for (const auto& node : nodes) keys.push_back(node.key);
-    build(keys);
-  }
-  /// @p keys must be distinct; find() returns positions in it.
-  explicit KeyIndex(const std::vector<Eigen::Vector3i>& keys) { build(keys); }
-
-  /// Node index at @p key, -1 for none. Remembers the last brick it found, since the neighbours of
-  /// one node mostly share its brick: not thread-safe (one index per update, one thread).
-  [[nodiscard]] std::int32_t find(const Eigen::Vector3i& key) const {
-    const std::uint64_t packed = pack_key(brick_of(key));
-    if (packed != cached_packed_) {
-      cached_packed_ = packed;
-      cached_brick_ = bricks_.find(packed);
-    }
-    return cached_brick_ < 0 ? -1 : cells_[static_cast<std::size_t>(cached_brick_) * kBrickCells + cell_in_brick(key)];
-  }
-
-  /// Calls @p visit(node index) for each offset from @p key that holds a node, in offset order.
-  /// Offsets that stay inside the key's brick (most of them) skip the brick lookup entirely.
-  template <class Visit>
-  void for_each(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets, Visit&& visit) const {
-    const Around centre = around(key);
-    for (const auto& offset : offsets) {
-      if (const std::int32_t node = find_near(centre, key, offset); node >= 0) visit(node);
-    }
-  }
-
-  /// Calls @p visit(node index) for each key of the box [@p low, @p high] that holds a node.
-  template <class Visit>
-  void for_each_in_box(const Eigen::Vector3i& low, const Eigen::Vector3i& high, Visit&& visit) const {
-    const Around corner = around(low);
-    for (int dz = 0; dz <= high.z() - low.z(); ++dz)
-      for (int dy = 0; dy <= high.y() - low.y(); ++dy)
-        for (int dx = 0; dx <= high.x() - low.x(); ++dx) {
-          if (const std::int32_t node = find_near(corner, low, Eigen::Vector3i(dx, dy, dz)); node >= 0) visit(node);
-        }
-  }
-
- private:
-  static constexpr int kBrickShift = 2;
-  static constexpr int kMask = (1 << kBrickShift) - 1;
-  static constexpr std::size_t kBrickCells = std::size_t{1} << (3 * kBrickShift);
-  // The brick of a key and the key's place in it, for lookups of the keys around it.
-  struct Around {
-    const std::int32_t* cells;  // the brick's array, nullptr when it holds no node
-    int x, y, z;
-  };
-  [[nodiscard]] Around around(const Eigen::Vector3i& key) const {
-    const std::int32_t brick = bricks_.find(pack_key(brick_of(key)));
-    return {brick < 0 ? nullptr : cells_.data() + static_cast<std::size_t>(brick) * kBrickCells, key.x() & kMask,
-            key.y() & kMask, key.z() & kMask};
-  }
-  // The node at key + offset: read from the key's brick when it lies inside it, else found.
-  [[nodiscard]] std::int32_t find_near(const Around& a, const Eigen::Vector3i& key, const Eigen::Vector3i& offset) const {
-    const int x = a.x + offset.x(), y = a.y + offset.y(), z = a.z + offset.z();
-    if (((x | y | z) & ~kMask) != 0) return find(key + offset);
-    return a.cells == nullptr ? -1 : a.cells[x | (y << kBrickShift) | (z << (2 * kBrickShift))];
-  }
-  static Eigen::Vector3i brick_of(const Eigen::Vector3i& key) {
-    return {key.x() >> kBrickShift, key.y() >> kBrickShift, key.z() >> kBrickShift};
-  }
-  static std::size_t cell_in_brick(const Eigen::Vector3i& key) {
-    return static_cast<std::size_t>((key.x() & kMask) | ((key.y() & kMask) << kBrickShift) | ((key.z() & kMask) << (2 * kBrickShift)));
-  }
-  // Two passes: number the bricks, then fill their cells, so the dense arrays are allocated once.
-  void build(const std::vector<Eigen::Vector3i>& keys) {
-    std::vector<std::int32_t> brick(keys.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) brick[i] = bricks_.insert(pack_key(brick_of(keys[i])));
-    cells_.assign(bricks_.size() * kBrickCells, -1);
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      cells_[static_cast<std::size_t>(brick[i]) * kBrickCells + cell_in_brick(keys[i])] = static_cast<std::int32_t>(i);
-    }
-  }
-  KeyNumbering bricks_;
-  std::vector<std::int32_t> cells_;  // per brick, kBrickCells node indices (-1: none)
-  mutable std::uint64_t cached_packed_ = ~std::uint64_t{0};  // no brick packs to this (63-bit keys)
-  mutable std::int32_t cached_brick_ = -1;
 };
 
 // All cell offsets whose centres lie within the search radius: the radius search visits only these,
@@ -175,6 +55,186 @@ std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution)
         if ((dx || dy || dz) && std::sqrt(dx * dx + dy * dy + dz * dz) * resolution <= radius + 1e-9) offsets.emplace_back(dx, dy, dz);
       }
   return offsets;
+}
+
+// The largest squared offset [cells^2] of a stencil of @p radius: its offsets are those with
+// d2 <= this.
+int max_squared_offset(double radius, double resolution) {
+  int max_d2 = 0;
+  for (const auto& offset : neighbour_offsets(radius, resolution)) max_d2 = std::max(max_d2, offset.squaredNorm());
+  return max_d2;
+}
+
+// Every node's neighbours within the widest radius region growing asks about (the growth stencil, the
+// close neighbourhood, the 26 adjacent cells), found once per update and listed with their squared
+// offset in cells: each later pass filters a node's short list instead of probing ~80 cells of a
+// hash table. The lists are found block by block: the nodes of an 8^3 block and of the blocks around
+// it within the stencil's reach are written into a dense window (the block and its apron) with an
+// occupancy bit mask per window row, and each node of the block reads its stencil row by row from
+// the masks, touching only the occupied cells (a node has ~14 of the stencil's 80 on this map).
+class NeighbourTable {
+ public:
+  /// Neighbours within @p radius [cells] of each of @p keys (distinct); indices are positions in @p keys.
+  NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double radius)
+      : begin_(keys.size(), 0), count_(keys.size(), 0) {
+    const int reach = static_cast<int>(std::floor(radius + 1e-9));
+    const int side = kBlock + 2 * reach;  // <= 28 (radius <= 10 cells): a window row fits a 32-bit mask
+    // The stencil as rows along x: per (dz, dy), the offsets dx in [-half, half] (the centre excluded).
+    struct Row {
+      int dy, dz, half;
+      std::uint32_t bits;  // the row's 2 half + 1 cells, less the centre on the centre row
+      int d2_yz;
+    };
+    std::vector<Row> rows;
+    std::size_t stencil_size = 0;
+    for (const auto& offset : neighbour_offsets(radius, 1.0)) {
+      max_d2_ = std::max(max_d2_, offset.squaredNorm());
+      if (rows.empty() || rows.back().dy != offset.y() || rows.back().dz != offset.z()) rows.push_back({offset.y(), offset.z(), 0, 0, 0});
+      rows.back().half = std::max(rows.back().half, std::abs(offset.x()));
+      ++stencil_size;
+    }
+    for (Row& r : rows) {
+      r.bits = (std::uint32_t{2} << (2 * r.half)) - 1U;
+      if (r.dy == 0 && r.dz == 0) r.bits &= ~(std::uint32_t{1} << r.half);  // the node itself
+      r.d2_yz = r.dy * r.dy + r.dz * r.dz;
+    }
+    // Nodes grouped by block: number the blocks, then a counting sort.
+    KeyNumbering numbering;
+    std::vector<std::int32_t> block_of(keys.size());
+    std::vector<Eigen::Vector3i> blocks;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const Eigen::Vector3i block = block_key(keys[i]);
+      block_of[i] = numbering.insert(pack_key(block));
+      if (static_cast<std::size_t>(block_of[i]) == blocks.size()) blocks.push_back(block);
+    }
+    std::vector<std::int32_t> first(blocks.size() + 1, 0), order(keys.size());
+    for (const std::int32_t b : block_of) ++first[static_cast<std::size_t>(b) + 1];
+    std::partial_sum(first.begin(), first.end(), first.begin());
+    std::vector<std::int32_t> next(first.begin(), first.end() - 1);
+    for (std::size_t i = 0; i < keys.size(); ++i) order[static_cast<std::size_t>(next[static_cast<std::size_t>(block_of[i])]++)] = static_cast<std::int32_t>(i);
+
+    std::vector<Eigen::Vector3i> sorted_keys(keys.size());  // in block order: the window fill reads them in sequence
+    for (std::size_t k = 0; k < keys.size(); ++k) sorted_keys[k] = keys[static_cast<std::size_t>(order[k])];
+
+    const int span = (reach + kBlock - 1) / kBlock;  // blocks of apron on each side
+    const BlockLookup lookup(blocks, numbering, span);
+    // Each key goes to the window of its own block and of the blocks whose apron holds it (1.5^3
+    // windows on average at a reach of 2): listed per block by a count and a fill.
+    const auto for_each_window = [&](const Eigen::Vector3i& key, auto&& f) {
+      for (int z = (key.z() - reach) >> 3; z <= (key.z() + reach) >> 3; ++z)
+        for (int y = (key.y() - reach) >> 3; y <= (key.y() + reach) >> 3; ++y)
+          for (int x = (key.x() - reach) >> 3; x <= (key.x() + reach) >> 3; ++x)
+            if (const std::int32_t w = lookup.find(Eigen::Vector3i(x, y, z)); w >= 0) f(static_cast<std::size_t>(w));
+    };
+    std::vector<std::uint32_t> member_begin(blocks.size() + 1, 0);
+    for (const auto& key : sorted_keys) for_each_window(key, [&](std::size_t w) { ++member_begin[w + 1]; });
+    std::partial_sum(member_begin.begin(), member_begin.end(), member_begin.begin());
+    std::vector<std::int32_t> members(member_begin.back());  // positions in sorted_keys
+    {
+      std::vector<std::uint32_t> fill(member_begin.begin(), member_begin.end() - 1);
+      for (std::size_t k = 0; k < sorted_keys.size(); ++k)
+        for_each_window(sorted_keys[k], [&](std::size_t w) { members[fill[w]++] = static_cast<std::int32_t>(k); });
+    }
+    std::vector<std::int32_t> window(static_cast<std::size_t>(side) * side * side, -1);
+    std::vector<std::uint32_t> row_mask(static_cast<std::size_t>(side) * side, 0);  // per window row (y, z), its nodes' x bits
+    std::vector<std::int32_t> found(stencil_size);  // one node's neighbours, before they are appended
+    std::vector<std::uint16_t> found_d2(stencil_size);
+    neighbour_.reserve(keys.size() * 16);
+    d2_.reserve(keys.size() * 16);
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      // The window: every node of this block and of the blocks around it that lies within reach.
+      const Eigen::Vector3i origin = blocks[b] * kBlock - Eigen::Vector3i::Constant(reach);
+      for (std::uint32_t m = member_begin[b]; m < member_begin[b + 1]; ++m) {
+        const auto k = static_cast<std::size_t>(members[m]);
+        const Eigen::Vector3i local = sorted_keys[k] - origin;
+        const int row = local.y() + side * local.z();
+        window[static_cast<std::size_t>(local.x() + side * row)] = order[k];
+        row_mask[static_cast<std::size_t>(row)] |= std::uint32_t{1} << local.x();
+      }
+      // Each node of the block reads its stencil row by row from the masks: only occupied cells.
+      for (std::int32_t k = first[b]; k < first[b + 1]; ++k) {
+        const auto i = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
+        const Eigen::Vector3i local = sorted_keys[static_cast<std::size_t>(k)] - origin;
+        std::size_t n = 0;
+        for (const Row& r : rows) {
+          const int row = local.y() + r.dy + side * (local.z() + r.dz);
+          std::uint32_t bits = (row_mask[static_cast<std::size_t>(row)] >> (local.x() - r.half)) & r.bits;
+          const std::int32_t* line = window.data() + side * row + local.x() - r.half;
+          for (; bits != 0U; bits &= bits - 1U) {
+            const int at = std::countr_zero(bits);
+            found[n] = line[at];
+            found_d2[n] = static_cast<std::uint16_t>((at - r.half) * (at - r.half) + r.d2_yz);
+            ++n;
+          }
+        }
+        const std::size_t start = neighbour_.size();
+        neighbour_.insert(neighbour_.end(), found.begin(), found.begin() + static_cast<std::ptrdiff_t>(n));
+        d2_.insert(d2_.end(), found_d2.begin(), found_d2.begin() + static_cast<std::ptrdiff_t>(n));
+        begin_[i] = static_cast<std::uint32_t>(start);
+        count_[i] = static_cast<std::uint32_t>(n);
+      }
+      for (std::uint32_t m = member_begin[b]; m < member_begin[b + 1]; ++m) {  // the window's stale ids are masked out
+        const Eigen::Vector3i local = sorted_keys[static_cast<std::size_t>(members[m])] - origin;
+        row_mask[static_cast<std::size_t>(local.y() + side * local.z())] = 0;
+      }
+    }
+  }
+
+  /// Calls @p visit(node index) for each neighbour of @p node whose squared offset is at most
+  /// @p max_d2 cells^2, in the stencil's offset order (x fastest, then y, then z).
+  template <class Visit>
+  void for_each(std::size_t node, int max_d2, Visit&& visit) const {
+    const std::uint32_t end = begin_[node] + count_[node];
+    if (max_d2 >= max_d2_) {  // the whole list
+      for (std::uint32_t k = begin_[node]; k < end; ++k) visit(neighbour_[k]);
+      return;
+    }
+    for (std::uint32_t k = begin_[node]; k < end; ++k)
+      if (d2_[k] <= max_d2) visit(neighbour_[k]);
+  }
+
+ private:
+  static constexpr int kBlock = 8;
+  // Block number by block coordinates: a dense grid over the blocks' bounding box (padded by the
+  // apron) when that is at most 64 cells per block (and 32 MB), one load per lookup; else the hash numbering.
+  class BlockLookup {
+   public:
+    BlockLookup(const std::vector<Eigen::Vector3i>& blocks, const KeyNumbering& numbering, int pad) : numbering_(numbering) {
+      if (blocks.empty()) return;
+      low_ = blocks.front(), size_ = blocks.front();
+      for (const auto& b : blocks) low_ = low_.cwiseMin(b), size_ = size_.cwiseMax(b);
+      low_.array() -= pad;
+      size_ = size_ - low_ + Eigen::Vector3i::Constant(pad + 1);
+      const double cells = static_cast<double>(size_.x()) * size_.y() * size_.z();
+      if (cells > 64.0 * static_cast<double>(blocks.size()) + 65536.0 || cells > 8.0e6) return;
+      grid_.assign(static_cast<std::size_t>(cells), -1);
+      for (std::size_t b = 0; b < blocks.size(); ++b) grid_[index(blocks[b])] = static_cast<std::int32_t>(b);
+    }
+    /// Block number at @p block, -1 for none; @p block within the padded box when the grid is dense.
+    [[nodiscard]] std::int32_t find(const Eigen::Vector3i& block) const {
+      return grid_.empty() ? numbering_.find(pack_key(block)) : grid_[index(block)];
+    }
+
+   private:
+    [[nodiscard]] std::size_t index(const Eigen::Vector3i& block) const {
+      const Eigen::Vector3i d = block - low_;
+      return static_cast<std::size_t>(d.x()) + static_cast<std::size_t>(size_.x()) * (static_cast<std::size_t>(d.y()) + static_cast<std::size_t>(size_.y()) * static_cast<std::size_t>(d.z()));
+    }
+    const KeyNumbering& numbering_;
+    Eigen::Vector3i low_ = Eigen::Vector3i::Zero(), size_ = Eigen::Vector3i::Zero();
+    std::vector<std::int32_t> grid_;
+  };
+  static Eigen::Vector3i block_key(const Eigen::Vector3i& key) { return {key.x() >> 3, key.y() >> 3, key.z() >> 3}; }
+  std::vector<std::uint32_t> begin_, count_;  // per node, its span of neighbour_ / d2_
+  std::vector<std::int32_t> neighbour_;
+  std::vector<std::uint16_t> d2_;
+  int max_d2_ = 0;  // of the stencil
+};
+
+std::vector<Eigen::Vector3i> keys_of(const std::vector<SurfaceNode>& nodes) {
+  std::vector<Eigen::Vector3i> keys(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) keys[i] = nodes[i].key;
+  return keys;
 }
 
 // Point-weighted first and second moments of node means about a fixed reference point: enough for
@@ -218,10 +278,11 @@ class CoarseCells {
  public:
   // Number the coarse cells in the order nodes first reach them, then sort the nodes by cell with
   // a counting sort.
-  explicit CoarseCells(const std::vector<SurfaceNode>& nodes) : order_(nodes.size()) {
+  /// @p reach: the sparse stencil's radius in coarse cells.
+  CoarseCells(const std::vector<SurfaceNode>& nodes, double reach) : order_(nodes.size()), cell_of_(nodes.size()) {
     if (!nodes.empty()) reference_ = nodes.front().mean;
     KeyNumbering numbering;
-    std::vector<std::int32_t> cell_of(nodes.size());
+    std::vector<std::int32_t>& cell_of = cell_of_;
     std::vector<Eigen::Vector3i> keys;
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       const Eigen::Vector3i key = coarse(nodes[i].key);
@@ -238,42 +299,32 @@ class CoarseCells {
       order_[static_cast<std::size_t>(next[c]++)] = static_cast<std::int32_t>(i);
       moments_[c].add(nodes[i].mean - reference_, nodes[i].num_points);
     }
-    index_ = std::make_unique<KeyIndex>(keys);
+    around_.emplace(keys, reach);
   }
 
   static Eigen::Vector3i coarse(const Eigen::Vector3i& key) { return {key.x() >> 1, key.y() >> 1, key.z() >> 1}; }
 
-  /// Index of the coarse cell holding the node at @p key (which must exist).
-  [[nodiscard]] std::int32_t cell(const Eigen::Vector3i& key) const { return index_->find(coarse(key)); }
+  /// Index of the coarse cell holding @p node.
+  [[nodiscard]] std::int32_t cell(std::int32_t node) const { return cell_of_[static_cast<std::size_t>(node)]; }
   [[nodiscard]] std::size_t num_cells() const noexcept { return moments_.size(); }
   /// The point the moments are taken about.
   [[nodiscard]] const Eigen::Vector3d& reference() const noexcept { return reference_; }
 
-  /// Calls @p visit with every node in the coarse cells at @p offsets (and the cell itself) around
-  /// the coarse cell of @p key.
+  /// Calls @p visit with every node in the coarse cell of @p node and the cells within the reach around it.
   template <class Visit>
-  void for_each_node(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets, Visit&& visit) const {
-    const Eigen::Vector3i centre = coarse(key);
+  void for_each_node(std::int32_t node, Visit&& visit) const {
+    const std::int32_t centre = cell(node);
     const auto visit_cell = [&](std::int32_t c) { visit_nodes_of(c, visit); };
-    if (const std::int32_t c = index_->find(centre); c >= 0) visit_cell(c);
-    index_->for_each(centre, offsets, visit_cell);
+    visit_cell(centre);
+    around_->for_each(static_cast<std::size_t>(centre), std::numeric_limits<int>::max(), visit_cell);
   }
 
-  /// Calls @p visit with every node in the coarse cells that overlap the node cells within @p reach
-  /// cells of @p key along each axis (a superset of those cells: the caller filters by distance).
-  template <class Visit>
-  void for_each_node_near(const Eigen::Vector3i& key, int reach, Visit&& visit) const {
-    index_->for_each_in_box(coarse(key - Eigen::Vector3i::Constant(reach)), coarse(key + Eigen::Vector3i::Constant(reach)),
-                            [&](std::int32_t c) { visit_nodes_of(c, visit); });
-  }
-
-  /// Moments of all nodes in the coarse cells at @p offsets (and the cell itself) around @p key's.
-  [[nodiscard]] Moments moments_around(const Eigen::Vector3i& key, const std::vector<Eigen::Vector3i>& offsets) const {
-    const Eigen::Vector3i centre = coarse(key);
-    Moments total;
-    const auto add = [&](std::int32_t c) { total.add(moments_[static_cast<std::size_t>(c)]); };
-    if (const std::int32_t c = index_->find(centre); c >= 0) add(c);
-    index_->for_each(centre, offsets, add);
+  /// Moments of all nodes in the coarse cell of @p node and the cells within the reach around it.
+  [[nodiscard]] Moments moments_around(std::int32_t node) const {
+    const std::int32_t centre = cell(node);
+    Moments total = moments_[static_cast<std::size_t>(centre)];
+    around_->for_each(static_cast<std::size_t>(centre), std::numeric_limits<int>::max(),
+                      [&](std::int32_t c) { total.add(moments_[static_cast<std::size_t>(c)]); });
     return total;
   }
 
@@ -287,7 +338,8 @@ class CoarseCells {
   std::vector<std::int32_t> order_;  // node indices sorted by coarse cell
   std::vector<std::int32_t> begin_;  // per coarse cell, its first position in order_
   std::vector<Moments> moments_;     // per coarse cell, of its nodes' means about reference_
-  std::unique_ptr<KeyIndex> index_;
+  std::vector<std::int32_t> cell_of_;  // per node, its coarse cell
+  std::optional<NeighbourTable> around_;  // per coarse cell, the cells within the reach
 };
 
 // Sums of the points of many nodes, relative to a reference point for numerical conditioning.
@@ -370,7 +422,16 @@ LocalSurface local_surface(const Moments& m, const Eigen::Vector3d& sensor_side,
                            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver) {
   if (m.count < config.min_neighbourhood_points) return {};  // too few points for a plane: no solve
   const double min_spread = 0.4 * config.resolution;
-  solver.computeDirect(m.covariance());
+  const Eigen::Matrix3d covariance = m.covariance();
+  // A plane needs lambda_1 >= min_spread^2, and then the sum of the principal 2x2 minors
+  // (l0 l1 + l0 l2 + l1 l2) is >= l1 l2 >= min_spread^2 trace / 3. Points along a line (one scan line
+  // through the neighbourhood, most sparse nodes) fail this without the solve; half the bound leaves
+  // room for rounding, so the solve still decides every case near it.
+  const double minors = covariance(0, 0) * covariance(1, 1) - covariance(0, 1) * covariance(0, 1) +
+                        covariance(0, 0) * covariance(2, 2) - covariance(0, 2) * covariance(0, 2) +
+                        covariance(1, 1) * covariance(2, 2) - covariance(1, 2) * covariance(1, 2);
+  if (minors < 0.5 * min_spread * min_spread * covariance.trace() / 3.0) return {};  // unreliable: its normal is never used
+  solver.computeDirect(covariance);
   const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);
   LocalSurface surface;
   surface.normal = solver.eigenvectors().col(0).normalized();
@@ -381,62 +442,59 @@ LocalSurface local_surface(const Moments& m, const Eigen::Vector3d& sensor_side,
   return surface;
 }
 
-// The neighbour stencils of region growing: node cells within the close and the search radius, and
-// for sparse nodes the coarse cells within two coarse cells (4 node cells) of the node's own.
+// The neighbourhoods of region growing: node cells within the close radius, the search radius and
+// the 26 adjacent cells (as squared offsets into the neighbour table, which reaches the widest of
+// them), and for sparse nodes the coarse cells within two coarse cells (4 node cells) of the node's own.
 struct Stencils {
-  std::vector<Eigen::Vector3i> close, search, sparse_coarse;
+  int close_d2, search_d2, adjacent_d2 = 3;
+  double table_radius;  // [cells]
+  double sparse_coarse_reach = 2.0;  // [coarse cells]: 4 node cells
   explicit Stencils(const RegionGrowingConfig& config)
-      : close(neighbour_offsets(config.neighbourhood_radius, config.resolution)),
-        search(neighbour_offsets(config.search_radius, config.resolution)),
-        sparse_coarse(neighbour_offsets(4.0 * config.resolution, 2.0 * config.resolution)) {}
+      : close_d2(max_squared_offset(config.neighbourhood_radius, config.resolution)),
+        search_d2(max_squared_offset(config.search_radius, config.resolution)),
+        table_radius(std::max({config.neighbourhood_radius, config.search_radius, std::sqrt(3.0) * config.resolution}) / config.resolution) {}
 };
+
+// The node data the neighbour loops read, packed: mean and point count, 32 bytes a node instead of a
+// whole SurfaceNode's 184, so that a neighbourhood's reads stay in cache.
+std::vector<Eigen::Vector4d> hot_nodes(const std::vector<SurfaceNode>& nodes) {
+  std::vector<Eigen::Vector4d> hot(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) hot[i] << nodes[i].mean, static_cast<double>(nodes[i].num_points);
+  return hot;
+}
 
 // Each node's local surface from its close neighbourhood; where that holds too few points or only a
 // line of them (far surfaces seen between a spinning LIDAR's scan lines), from the search radius,
 // then from the sparse coarse stencil, so that sparse surfaces can still seed and propagate.
-std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, const KeyIndex& index, const CoarseCells& coarse,
-                                         const Stencils& stencils, const RegionGrowingConfig& config) {
+std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, const std::vector<Eigen::Vector4d>& hot,
+                                         const NeighbourTable& table,
+                                         const CoarseCells& coarse, const Stencils& stencils, const RegionGrowingConfig& config) {
   std::vector<LocalSurface> surfaces(nodes.size());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
   // Moments about the centre node's mean: well conditioned whatever the map's extent.
-  const auto over_cells = [&](std::size_t i, const std::vector<Eigen::Vector3i>& offsets) {
-    const SurfaceNode& centre = nodes[i];
+  const auto within = [&](std::size_t i, int max_d2) {
+    const Eigen::Vector3d centre = hot[i].head<3>();
     Moments m;
-    m.add(Eigen::Vector3d::Zero(), centre.num_points);
-    index.for_each(centre.key, offsets, [&](std::int32_t j) {
-      m.add(nodes[static_cast<std::size_t>(j)].mean - centre.mean, nodes[static_cast<std::size_t>(j)].num_points);
+    m.add(Eigen::Vector3d::Zero(), hot[i].w());
+    table.for_each(i, max_d2, [&](std::int32_t j) {
+      const Eigen::Vector4d& node = hot[static_cast<std::size_t>(j)];
+      m.add(node.head<3>() - centre, node.w());
     });
-    return local_surface(m, centre.normal, config, solver);
-  };
-  // The search radius through the coarse cells: a sparse neighbourhood is a few nodes in 27 cells
-  // rather than ~80 mostly empty node cells. Same neighbours as the search stencil.
-  int search_reach = 0, search_max_d2 = 0;
-  for (const auto& offset : stencils.search) {
-    search_reach = std::max(search_reach, offset.cwiseAbs().maxCoeff());
-    search_max_d2 = std::max(search_max_d2, offset.squaredNorm());
-  }
-  const auto over_search = [&](std::size_t i) {
-    const SurfaceNode& centre = nodes[i];
-    Moments m;
-    coarse.for_each_node_near(centre.key, search_reach, [&](std::int32_t j) {
-      const SurfaceNode& node = nodes[static_cast<std::size_t>(j)];
-      if ((node.key - centre.key).squaredNorm() <= search_max_d2) m.add(node.mean - centre.mean, node.num_points);
-    });
-    return local_surface(m, centre.normal, config, solver);
+    return local_surface(m, nodes[i].normal, config, solver);
   };
   // The wide surface is the same for every node of a coarse cell (up to orientation): once per cell.
   std::vector<LocalSurface> wide(coarse.num_cells());
   std::vector<char> wide_done(coarse.num_cells(), 0);
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     if (nodes[i].num_points == 0) continue;
-    surfaces[i] = over_cells(i, stencils.close);
+    surfaces[i] = within(i, stencils.close_d2);
     if (surfaces[i].reliable) continue;
-    surfaces[i] = over_search(i);
+    surfaces[i] = within(i, stencils.search_d2);
     surfaces[i].sparse = true;
     if (surfaces[i].reliable) continue;
-    const auto c = static_cast<std::size_t>(coarse.cell(nodes[i].key));
+    const auto c = static_cast<std::size_t>(coarse.cell(static_cast<std::int32_t>(i)));
     if (!wide_done[c]) {
-      wide[c] = local_surface(coarse.moments_around(nodes[i].key, stencils.sparse_coarse), Eigen::Vector3d::Zero(), config, solver);
+      wide[c] = local_surface(coarse.moments_around(static_cast<std::int32_t>(i)), Eigen::Vector3d::Zero(), config, solver);
       wide_done[c] = 1;
     }
     surfaces[i] = wide[c];
@@ -449,9 +507,9 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
 // The additive rule: orthogonal distance of the node's mean to the region plane, then the angle
 // between the node's normal and the plane's. A node with too few points for a trustworthy normal
 // joins on distance alone (its few points still belong to the surface) but does not propagate.
-bool passes_additive_rule(const SurfaceNode& node, const LocalSurface& surface, const Plane& plane, double max_distance,
+bool passes_additive_rule(const Eigen::Vector3d& mean, const LocalSurface& surface, const Plane& plane, double max_distance,
                           double min_cos) {
-  if (std::abs(plane.normal.dot(node.mean) - plane.offset) > max_distance) return false;
+  if (std::abs(plane.normal.dot(mean) - plane.offset) > max_distance) return false;
   return !surface.reliable || std::abs(surface.normal.dot(plane.normal)) >= min_cos;
 }
 
@@ -469,9 +527,9 @@ struct WorkingRegion {
 class Growth {
  public:
   Growth(const std::vector<SurfaceNode>& nodes, const RegionGrowingConfig& config)
-      : nodes_(nodes), config_(config), index_(nodes), coarse_(nodes), stencils_(config),
-        min_cos_(std::cos(config.max_normal_angle_deg * kPi / 180.0)), label_(nodes.size(), -1),
-        surfaces_(local_surfaces(nodes, index_, coarse_, stencils_, config)) {}
+      : nodes_(nodes), config_(config), stencils_(config), coarse_(nodes, stencils_.sparse_coarse_reach),
+        neighbours_(keys_of(nodes), stencils_.table_radius), min_cos_(std::cos(config.max_normal_angle_deg * kPi / 180.0)),
+        label_(nodes.size(), -1), hot_(hot_nodes(nodes)), surfaces_(local_surfaces(nodes, hot_, neighbours_, coarse_, stencils_, config)) {}
 
   std::vector<WorkingRegion> regions;
 
@@ -483,7 +541,7 @@ class Growth {
 
   [[nodiscard]] bool free(std::int32_t node) const { return label_[static_cast<std::size_t>(node)] < 0; }
   [[nodiscard]] bool accepts(const Plane& plane, std::int32_t node) const {
-    return passes_additive_rule(nodes_[static_cast<std::size_t>(node)], surfaces_[static_cast<std::size_t>(node)], plane,
+    return passes_additive_rule(hot_[static_cast<std::size_t>(node)].head<3>(), surfaces_[static_cast<std::size_t>(node)], plane,
                                 config_.max_plane_distance, min_cos_);
   }
   [[nodiscard]] bool reliable(std::int32_t node) const { return surfaces_[static_cast<std::size_t>(node)].reliable; }
@@ -495,7 +553,15 @@ class Growth {
   [[nodiscard]] bool can_seed(std::int32_t node) const {
     return reliable(node) && surfaces_[static_cast<std::size_t>(node)].surface_variance < config_.seed_max_surface_variance;
   }
-  [[nodiscard]] std::int32_t find(const Eigen::Vector3i& key) const { return index_.find(key); }
+  /// Node at @p key, -1 for none (only the incremental update asks: the index is built then).
+  [[nodiscard]] std::int32_t find(const Eigen::Vector3i& key) {
+    if (index_.empty() && !nodes_.empty()) {
+      index_.reset(nodes_.size());
+      for (std::size_t i = 0; i < nodes_.size(); ++i) (void)index_.try_emplace(pack_key(nodes_[i].key), static_cast<std::int32_t>(i));
+    }
+    const std::int32_t* node = index_.find(pack_key(key));
+    return node == nullptr ? -1 : *node;
+  }
   [[nodiscard]] double flatness(std::int32_t node) const { return surfaces_[static_cast<std::size_t>(node)].surface_variance; }
   [[nodiscard]] const std::vector<std::int32_t>& labels() const { return label_; }
 
@@ -521,17 +587,16 @@ class Growth {
         if (reliable(j)) frontier.push_back(j);
         if (++added % config_.refit_interval == 0) refit(region);
       };
-      const Eigen::Vector3i key = nodes_[static_cast<std::size_t>(from)].key;
       if (surfaces_[static_cast<std::size_t>(from)].sparse) {
         // A sparse surface: its scan lines lie further apart than the search radius. Every node of
         // a coarse cell has the same coarse neighbours, so the region visits them once per cell.
-        int& expanded_by = expanded_by_[static_cast<std::size_t>(coarse_.cell(key))];
+        int& expanded_by = expanded_by_[static_cast<std::size_t>(coarse_.cell(from))];
         if (expanded_by == region) continue;
         expanded_by = region;
-        coarse_.for_each_node(key, stencils_.sparse_coarse, visit);
+        coarse_.for_each_node(from, visit);
         continue;
       }
-      index_.for_each(key, stencils_.search, visit);
+      neighbours_.for_each(static_cast<std::size_t>(from), stencils_.search_d2, visit);
     }
     refit(region);
   }
@@ -585,9 +650,9 @@ class Growth {
     const WorkingRegion& r = regions[static_cast<std::size_t>(region)];
     PlaneSums interior;
     for (const std::int32_t node : r.nodes) {
-      const Eigen::Vector3i& key = nodes_[static_cast<std::size_t>(node)].key;
       int members = 0;
-      index_.for_each(key, adjacent_offsets_, [&](std::int32_t j) { members += label_[static_cast<std::size_t>(j)] == region ? 1 : 0; });
+      neighbours_.for_each(static_cast<std::size_t>(node), stencils_.adjacent_d2,
+                           [&](std::int32_t j) { members += label_[static_cast<std::size_t>(j)] == region ? 1 : 0; });
       if (members >= 7) interior.add(nodes_[static_cast<std::size_t>(node)]);
     }
     const bool enough = interior.nodes >= 10 && 3 * interior.nodes >= static_cast<int>(r.nodes.size());
@@ -617,12 +682,13 @@ class Growth {
  private:
   const std::vector<SurfaceNode>& nodes_;
   const RegionGrowingConfig& config_;
-  KeyIndex index_;
-  CoarseCells coarse_;
   Stencils stencils_;
+  CoarseCells coarse_;
+  NeighbourTable neighbours_;
+  common::FlatTable<std::int32_t> index_;  // packed key -> node
   double min_cos_;
   std::vector<std::int32_t> label_;
-  std::vector<Eigen::Vector3i> adjacent_offsets_ = neighbour_offsets(std::sqrt(3.0) * config_.resolution, config_.resolution);
+  std::vector<Eigen::Vector4d> hot_;  // per node, mean and point count (see hot_nodes)
   std::vector<LocalSurface> surfaces_;
   std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
   std::vector<std::pair<int, int>> contacts_;
