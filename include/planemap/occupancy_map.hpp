@@ -181,6 +181,10 @@ class OccupancyMap {
   void for_each_occupied_node(const std::function<void(const MapNode&)>& f) const;
   /// Calls f(statistics) for every occupied cell holding points, block by block.
   void for_each_occupied_statistics(const std::function<void(const NodeStatistics&)>& f) const;
+  /// Calls f(statistics, normal) for every occupied cell holding points, block by block, with the
+  /// cell's MapNode::normal: what region growing reads, without the rest of MapNode (occupancy
+  /// probability, surface variance: an eigen solve per node).
+  void for_each_occupied_surface(const std::function<void(const NodeStatistics&, const std::optional<Eigen::Vector3d>&)>& f) const;
   /// Keys of all occupied cells (unordered).
   [[nodiscard]] std::vector<Eigen::Vector3i> occupied_cells() const;
   /// Occupied cells whose centre is within @p radius of @p center_map (unordered). Blocks that are

@@ -19,7 +19,6 @@ struct SurfaceNode {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();       ///< Covariance of the node's points [m^2].
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();          ///< Unit, oriented toward the sensor.
   std::uint32_t num_points = 0;
-  double surface_variance = 1.0;  ///< lambda_min / trace of the covariance: 0 on a plane, 1/3 isotropic.
   bool has_normal = false;        ///< False when the node has too few points for a plane.
   /// Unit direction from the node toward the sensor(s) that saw it (MapNode::view_direction); orients
   /// the region normals. Zero when unknown: the node normals orient them then.
@@ -47,6 +46,10 @@ struct RegionGrowingConfig {
   int min_region_nodes = 50;              ///< Smaller regions are dropped (paper: 50-100 at 2 cm).
   double max_thickness_std = 0.012;       ///< StdDevThreshold: std of the points along the normal [m].
   double min_ellipse_coverage = 0.25;     ///< EllipsoidalThreshold: node area / (pi * 2 sigma1 * 2 sigma2).
+  double max_curvature = 1.5;             ///< Regions whose node means bend more than this are dropped [1/m]:
+                                          ///< largest principal curvature of a quadric fitted over the
+                                          ///< region's plane (a plane ~0, a 0.29 m barrel's mantle strips
+                                          ///< 1.4-2.7 measured, stair treads <= 0.6). 0: no test.
   double merge_max_angle_deg = 5.0;       ///< MergeRegions: normals closer than this ...
   double merge_max_distance = 0.02;       ///< ... centroids within this of each other's plane [m] ...
                                           ///< ... and nodes touching (within search_radius).

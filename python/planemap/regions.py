@@ -143,6 +143,9 @@ class RegionGrowingConfig:
         Std of the points along the normal [m].
     min_ellipse_coverage : float
         Node area / 2-sigma ellipse area.
+    max_curvature : float
+        Regions whose node means bend more than this are dropped [1/m] (largest principal
+        curvature of a quadric fitted over the region's plane); 0: no test.
     merge_max_angle_deg, merge_max_distance : float
         Touching regions with normals closer than this [deg] and centroids this close to each
         other's plane [m] merge.
@@ -160,6 +163,7 @@ class RegionGrowingConfig:
     min_region_nodes: int = 50
     max_thickness_std: float = 0.012
     min_ellipse_coverage: float = 0.25
+    max_curvature: float = 1.5
     merge_max_angle_deg: float = 5.0
     merge_max_distance: float = 0.02
     refit_interval: int = 32

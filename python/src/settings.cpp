@@ -206,6 +206,7 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("min_region_nodes", g.min_region_nodes);
     s.field("max_thickness_std", g.max_thickness_std);
     s.field("min_ellipse_coverage", g.min_ellipse_coverage);
+    s.field("max_curvature", g.max_curvature);
     s.field("merge_max_angle_deg", g.merge_max_angle_deg);
     s.field("merge_max_distance", g.merge_max_distance);
     s.field("refit_interval", g.refit_interval);

@@ -28,18 +28,15 @@ RegionGrowingConfig growing_config(const PlanarRegionConfig& config) {
 std::vector<SurfaceNode> surface_nodes(const OccupancyMap& map) {
   std::vector<SurfaceNode> nodes;
   nodes.reserve(map.num_surfaces());
-  map.for_each_occupied_node([&](const MapNode& node) {
-    if (node.point_count == 0) return;
-    SurfaceNode surface;
-    surface.key = node.key;
-    surface.mean = node.mean;
-    surface.covariance = node.covariance;
-    surface.num_points = node.point_count;
-    surface.has_normal = node.normal.has_value();
-    if (surface.has_normal) surface.normal = *node.normal;
-    surface.surface_variance = std::isfinite(node.surface_variance) ? node.surface_variance : 1.0;
-    surface.to_sensor = node.view_direction;
-    nodes.push_back(surface);
+  map.for_each_occupied_surface([&](const NodeStatistics& statistics, const std::optional<Eigen::Vector3d>& normal) {
+    SurfaceNode& surface = nodes.emplace_back();
+    surface.key = statistics.key;
+    surface.mean = statistics.mean;
+    surface.covariance = statistics.covariance;
+    surface.num_points = statistics.point_count;
+    surface.has_normal = normal.has_value();
+    if (surface.has_normal) surface.normal = *normal;
+    if (statistics.view_sum.squaredNorm() > 0.0) surface.to_sensor = statistics.view_sum.normalized();
   });
   return nodes;
 }

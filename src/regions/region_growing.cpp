@@ -4,6 +4,7 @@
 
 #include "planemap/region_growing.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <bit>
@@ -659,6 +660,28 @@ class Growth {
     return fit_plane(enough ? interior : r.sums);
   }
 
+  /// The largest principal curvature [1/m] of the quadric h = a u^2 + b uv + c v^2 + d u + e v + f
+  /// fitted (least squares, one equation per node) to the heights of the region's node means over
+  /// its plane: ~0 for a plane whatever its rims hold, 1/R across a cylinder's mantle.
+  [[nodiscard]] double max_curvature(const WorkingRegion& region) const {
+    const Eigen::Vector3d& n = region.fit.normal;
+    const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+    Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
+    for (const std::int32_t node : region.nodes) {
+      const Eigen::Vector3d p = hot_[static_cast<std::size_t>(node)].head<3>() - region.fit.centroid;
+      const double x = p.dot(u), y = p.dot(v), h = p.dot(n);
+      Eigen::Matrix<double, 6, 1> row;
+      row << x * x, x * y, y * y, x, y, 1.0;
+      ata += row * row.transpose();
+      atb += row * h;
+    }
+    const Eigen::Matrix<double, 6, 1> q = ata.ldlt().solve(atb);
+    Eigen::Matrix2d hessian;
+    hessian << 2.0 * q[0], q[1], q[1], 2.0 * q[2];
+    return hessian.selfadjointView<Eigen::Lower>().eigenvalues().cwiseAbs().maxCoeff();
+  }
+
   /// Pairs of regions whose nodes came within the search radius of each other while growing, sorted
   /// and distinct.
   [[nodiscard]] const std::vector<std::pair<int, int>>& contacts() {
@@ -730,7 +753,9 @@ void grow_from_seeds(Growth& growth, std::size_t num_nodes) {
 }
 
 // Lines 11-12: StdDevThreshold (thickness along the normal), EllipsoidalThreshold (how much of the
-// region's 2-sigma ellipse its nodes cover), and the minimum size in nodes.
+// region's 2-sigma ellipse its nodes cover), and the minimum size in nodes; then our curvature test:
+// a strip grown along a barrel's mantle passes the additive rule node by node (each step turns a few
+// degrees) and stays thin, but bends as a whole.
 void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
@@ -745,7 +770,8 @@ void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
     // A surface is mostly cells with enough points to fix a plane; clutter is mostly stray points.
     const bool mostly_sparse = static_cast<double>(growth.count_reliable(region.nodes)) <
                                config.min_reliable_node_fraction * static_cast<double>(region.nodes.size());
-    if (mostly_sparse || region.fit.std_devs[2] > config.max_thickness_std || coverage < config.min_ellipse_coverage) {
+    if (mostly_sparse || region.fit.std_devs[2] > config.max_thickness_std || coverage < config.min_ellipse_coverage ||
+        (config.max_curvature > 0.0 && growth.max_curvature(region) > config.max_curvature)) {
       growth.release(r);
     }
   }
@@ -804,6 +830,7 @@ void RegionGrowingConfig::validate() const {
   require(merge_max_distance >= 0.0, "merge_max_distance must be >= 0 m");
   require(min_reliable_node_fraction >= 0.0 && min_reliable_node_fraction <= 1.0, "min_reliable_node_fraction must be in [0, 1]");
   require(refit_interval >= 1, "refit_interval must be >= 1");
+  require(max_curvature >= 0.0 && std::isfinite(max_curvature), "max_curvature must be finite and >= 0 (0: no test), got " + std::to_string(max_curvature));
 }
 
 RegionGrower::RegionGrower(const RegionGrowingConfig& config) : config_(config) { config_.validate(); }

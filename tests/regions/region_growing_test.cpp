@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -36,8 +37,6 @@ std::vector<SurfaceNode> nodes_from_points(const std::vector<Eigen::Vector3d>& p
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(node.covariance);
     node.normal = solver.eigenvectors().col(0);
     if (node.normal.dot(sensor - node.mean) < 0) node.normal = -node.normal;
-    const double trace = node.covariance.trace();
-    node.surface_variance = trace > 0 ? solver.eigenvalues()[0] / trace : 1.0;
     node.has_normal = members.size() >= 3;
     nodes.push_back(node);
   }
@@ -127,6 +126,36 @@ TEST(RegionGrowing, StairStepsAreSeparateRegions) {
   }
   EXPECT_EQ(tops, 4);
   EXPECT_GE(regions.size(), 7U);  // four tops and at least three of the four risers
+}
+
+TEST(RegionGrowing, ABarrelsMantleIsNoPlaneButATableTopBesideItIs) {
+  // A vertical cylinder of radius 0.29 m (the mixed scene's barrels), seen from the sensor side:
+  // each node turns ~4 deg from its neighbour, so the additive rule grows strips along the mantle
+  // that stay thin enough for the StdDevThreshold; the curvature test drops them.
+  std::mt19937 rng(4);
+  std::normal_distribution<double> gauss(0.0, 0.002);
+  std::vector<Eigen::Vector3d> points;
+  const Eigen::Vector3d axis(0.0, 0.5, 0.0);
+  const double radius = 0.29;
+  for (double angle = 0.6 * 3.14159265358979; angle < 1.4 * 3.14159265358979; angle += 0.005 / radius)
+    for (double z = 0.0; z < 0.6; z += 0.005)
+      points.push_back(axis + Eigen::Vector3d(std::cos(angle), std::sin(angle), 0.0) * (radius + gauss(rng)) + Eigen::Vector3d(0, 0, z));
+  add_horizontal(points, -1.0, -0.6, 0.0, 0.6, 0.4, 0.002, rng);  // a table top beside it
+  const auto nodes = nodes_from_points(points, kSensor);
+  const auto is_top = [](const GrownRegion& region) { return angle_deg(region.normal, Eigen::Vector3d::UnitZ()) < 1.0; };
+
+  RegionGrowingConfig off = test_config();
+  off.max_curvature = 0.0;
+  RegionGrower without_test(off);
+  const auto& strips = without_test.update(nodes);
+  ASSERT_GE(std::count_if(strips.begin(), strips.end(), [&](const GrownRegion& r) { return !is_top(r); }), 1)
+      << "without the test the mantle gives strips (else this scene tests nothing)";
+
+  RegionGrower with_test(test_config());
+  const auto& regions = with_test.update(nodes);
+  ASSERT_EQ(regions.size(), 1U);
+  EXPECT_TRUE(is_top(regions[0]));
+  EXPECT_NEAR(regions[0].offset, 0.4, 0.002);
 }
 
 TEST(RegionGrowing, SmallPatchesAndNoiseMakeNoRegion) {
@@ -222,6 +251,11 @@ TEST(RegionGrowing, AbsurdParametersAreRejected) {
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config = RegionGrowingConfig{};
   config.max_normal_angle_deg = 95;
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config = RegionGrowingConfig{};
+  config.max_curvature = -1.0;
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config.max_curvature = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
 }
 
