@@ -431,8 +431,11 @@ void OccupancyMap::for_each_occupied_node(const std::function<void(const MapNode
   }
 }
 
-void OccupancyMap::for_each_occupied_statistics(const std::function<void(const NodeStatistics&)>& f) const {
-  const MapStorage& s = *storage_;
+namespace {
+
+// Every occupied cell holding points, block by block: its statistics (map frame) and its surface.
+template <typename F>
+void for_each_statistics(const MapStorage& s, F&& f) {
   NodeStatistics statistics;
   for (const auto& block : s.table.blocks) {
     map_internal::for_each_bit(block->occupied, [&](int cell) {
@@ -443,27 +446,23 @@ void OccupancyMap::for_each_occupied_statistics(const std::function<void(const N
       statistics.mean = (statistics.key.cast<double>().array() + 0.5).matrix() * s.config.resolution + surface->all.mean();
       statistics.covariance = surface->all.covariance();
       statistics.view_sum = surface->view_sum.cast<double>();
-      f(statistics);
+      f(statistics, *surface);
     });
   }
 }
 
+}  // namespace
+
+void OccupancyMap::for_each_occupied_statistics(const std::function<void(const NodeStatistics&)>& f) const {
+  for_each_statistics(*storage_, [&](const NodeStatistics& statistics, const Surface&) { f(statistics); });
+}
+
 void OccupancyMap::for_each_occupied_surface(
     const std::function<void(const NodeStatistics&, const std::optional<Eigen::Vector3d>&)>& f) const {
-  const MapStorage& s = *storage_;
-  NodeStatistics statistics;
-  for (const auto& block : s.table.blocks) {
-    map_internal::for_each_bit(block->occupied, [&](int cell) {
-      const Surface* surface = find_surface(s.surfaces, *block, cell);
-      if (surface == nullptr || surface->all.count == 0) return;
-      statistics.key = map_internal::key_of(block->coord, cell);
-      statistics.point_count = surface->all.count;
-      statistics.mean = (statistics.key.cast<double>().array() + 0.5).matrix() * s.config.resolution + surface->all.mean();
-      statistics.covariance = surface->all.covariance();
-      statistics.view_sum = surface->view_sum.cast<double>();
-      f(statistics, map_internal::node_normal(*surface, s.config.normal_mode));
-    });
-  }
+  const NormalMode mode = storage_->config.normal_mode;
+  for_each_statistics(*storage_, [&](const NodeStatistics& statistics, const Surface& surface) {
+    f(statistics, map_internal::node_normal(surface, mode));
+  });
 }
 
 void require_near_map_origin(const Eigen::Vector3d& point_map, double resolution, const std::string& context, const std::string& what) {

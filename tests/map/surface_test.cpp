@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <tuple>
 #include <vector>
@@ -108,6 +109,37 @@ TEST(Surface, NodeStatisticsMatchBruteForce) {
     if (pts.size() >= 30) {
       EXPECT_GT(node->surface_variance, 0.15);
     }
+  }
+}
+
+TEST(Surface, OccupiedSurfacesAreTheNodesStatisticsAndNormals) {
+  // for_each_occupied_surface (what region growing reads) against the full MapNode of every cell.
+  for (const NormalMode mode : {NormalMode::kRansac, NormalMode::kPca}) {
+    OccupancyMap map(hits_only(mode));
+    std::mt19937 rng(5);
+    for (int scan = 0; scan < 3; ++scan) {
+      (void)map.insert(plane_points({0.2, 0.1, 0.0}, Eigen::Vector3d(0.1, 0.2, 1.0).normalized(), 0.4, 3000, 0.002, rng),
+                       Eigen::Vector3f(0.0F, 0.0F, 1.5F));
+    }
+    std::size_t visited = 0, with_normal = 0;
+    map.for_each_occupied_surface([&](const NodeStatistics& statistics, const std::optional<Eigen::Vector3d>& normal) {
+      ++visited;
+      const auto node = map.node(statistics.key);
+      ASSERT_TRUE(node.has_value());
+      EXPECT_EQ(statistics.point_count, node->point_count);
+      EXPECT_EQ(statistics.mean, node->mean);
+      EXPECT_EQ(statistics.covariance, node->covariance);
+      ASSERT_EQ(normal.has_value(), node->normal.has_value());
+      if (normal) {
+        EXPECT_EQ(*normal, *node->normal);
+      }
+      with_normal += normal.has_value() ? 1U : 0U;
+      EXPECT_LT((statistics.view_sum.normalized() - node->view_direction).norm(), 1e-12);
+    });
+    std::size_t occupied_with_points = 0;
+    map.for_each_occupied_node([&](const MapNode& node) { occupied_with_points += node.point_count > 0 ? 1U : 0U; });
+    EXPECT_EQ(visited, occupied_with_points);
+    EXPECT_GT(with_normal, visited / 2) << "most cells of a plane have a normal";
   }
 }
 
