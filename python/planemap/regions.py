@@ -146,6 +146,11 @@ class RegionGrowingConfig:
     max_curvature : float
         Regions whose node means bend more than this are dropped [1/m] (largest principal
         curvature of a quadric fitted over the region's plane); 0: no test.
+    scan_line_join_distance : float
+        Coplanar regions, one of them a strip, whose nodes lie in the same or neighbouring cells
+        of a grid this size [m] join before the thresholds (scan lines across a far tread); 0: off.
+    scan_line_max_width_std : float
+        A strip: std of its node means across it at most this [m].
     merge_max_angle_deg, merge_max_distance : float
         Touching regions with normals closer than this [deg] and centroids this close to each
         other's plane [m] merge.
@@ -164,6 +169,8 @@ class RegionGrowingConfig:
     max_thickness_std: float = 0.012
     min_ellipse_coverage: float = 0.25
     max_curvature: float = 1.5
+    scan_line_join_distance: float = 0.2
+    scan_line_max_width_std: float = 0.05
     merge_max_angle_deg: float = 5.0
     merge_max_distance: float = 0.02
     refit_interval: int = 32

@@ -207,6 +207,8 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("max_thickness_std", g.max_thickness_std);
     s.field("min_ellipse_coverage", g.min_ellipse_coverage);
     s.field("max_curvature", g.max_curvature);
+    s.field("scan_line_join_distance", g.scan_line_join_distance);
+    s.field("scan_line_max_width_std", g.scan_line_max_width_std);
     s.field("merge_max_angle_deg", g.merge_max_angle_deg);
     s.field("merge_max_distance", g.merge_max_distance);
     s.field("refit_interval", g.refit_interval);

@@ -20,6 +20,13 @@ inline constexpr int kKeyLimit = 1 << (kKeyBits - 1);
          static_cast<std::uint64_t>(k.z() + kKeyLimit);
 }
 
+/// The key pack_key() packed.
+[[nodiscard]] inline Eigen::Vector3i unpack_key(std::uint64_t packed) noexcept {
+  constexpr std::uint64_t kField = (std::uint64_t{1} << kKeyBits) - 1U;
+  return {static_cast<int>((packed >> (2 * kKeyBits)) & kField) - kKeyLimit, static_cast<int>((packed >> kKeyBits) & kField) - kKeyLimit,
+          static_cast<int>(packed & kField) - kKeyLimit};
+}
+
 /// An open-addressing hash table (linear probing) from packed keys (< 2^63, see pack_key) to
 /// values: one array, no node per entry, for lookups in inner loops (per node, leaf or point).
 template <typename Value>

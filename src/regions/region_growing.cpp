@@ -522,6 +522,7 @@ struct WorkingRegion {
   Plane plane{Eigen::Vector3d::UnitZ(), 0.0};
   PlaneFit fit;
   bool merged = false;  // took in another region after its thresholds: its interior fit is stale
+  double line_spacing = 0.0;  // joined from scan-line strips up to this far apart [m]: its footprint's scale
 };
 
 // State of one update: the node index, the neighbour stencil and the region of each node.
@@ -630,7 +631,7 @@ class Growth {
   [[nodiscard]] double footprint_area(const WorkingRegion& region) const {
     const Eigen::Vector3d& n = region.fit.normal;
     const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
-    const double cell = 2.0 * config_.resolution;
+    const double cell = std::max(2.0 * config_.resolution, 0.5 * region.line_spacing);
     std::vector<std::uint64_t> cells;
     cells.reserve(region.nodes.size());
     for (const std::int32_t node : region.nodes) {
@@ -689,6 +690,8 @@ class Growth {
     contacts_.erase(std::unique(contacts_.begin(), contacts_.end()), contacts_.end());
     return contacts_;
   }
+
+  [[nodiscard]] Eigen::Vector3d mean(std::int32_t node) const { return hot_[static_cast<std::size_t>(node)].head<3>(); }
 
   void relabel(int from, int to) {
     regions[static_cast<std::size_t>(to)].merged = true;
@@ -777,6 +780,87 @@ void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
   }
 }
 
+// Far surfaces seen at a grazing angle are crossed by scan lines further apart than any growth
+// stencil (17-20 cm on the stairs' landing): each line grows into a strip of its own, too small or
+// too sparse for the thresholds. Before them, coplanar regions (as MergeRegions tests it) join when
+// one of the two is a strip (minor-axis std <= scan_line_max_width_std) and their nodes lie in the
+// same or neighbouring cells of a grid of scan_line_join_distance. Two wide surfaces never join
+// this way (two coplanar barrel lids 11 cm apart stay two regions).
+void join_scan_lines(Growth& growth, const RegionGrowingConfig& config) {
+  constexpr int kMinStripNodes = 8;  // a strip of fewer nodes is noise
+  const double reach = config.scan_line_join_distance;
+  if (reach <= 0.0) return;
+  // Regions worth joining, with their plane and the grid cells their nodes occupy.
+  std::vector<int> members;
+  std::vector<PlaneFit> fits;
+  std::vector<std::pair<std::uint64_t, int>> cells;  // distinct (packed cell, index into members)
+  common::FlatTable<int> last_member;                 // cell -> the last member that listed it
+  for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
+    const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
+    if (static_cast<int>(region.nodes.size()) < kMinStripNodes) continue;
+    const int index = static_cast<int>(members.size());
+    members.push_back(r);
+    fits.push_back(fit_plane(region.sums));
+    std::uint64_t previous = ~std::uint64_t{0};
+    for (const std::int32_t node : region.nodes) {
+      const std::uint64_t cell = pack_key((growth.mean(node) / reach).array().floor().cast<int>().matrix());
+      if (cell == previous) continue;  // successive nodes mostly share a cell
+      previous = cell;
+      const auto [member, inserted] = last_member.try_emplace(cell, index);
+      if (!inserted && *member == index) continue;
+      *member = index;
+      cells.emplace_back(cell, index);
+    }
+  }
+  // Candidate pairs: regions in the same or neighbouring cells.
+  common::FlatTable<std::int32_t> first_of_cell;  // cell -> its first entry in the sorted list
+  std::sort(cells.begin(), cells.end());
+  first_of_cell.reset(cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) (void)first_of_cell.try_emplace(cells[k].first, static_cast<std::int32_t>(k));
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& [packed, a] : cells) {
+    const Eigen::Vector3i cell = common::unpack_key(packed);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::uint64_t other = pack_key(cell + Eigen::Vector3i(dx, dy, dz));
+          const std::int32_t* k = first_of_cell.find(other);
+          for (std::size_t j = k == nullptr ? cells.size() : static_cast<std::size_t>(*k); j < cells.size() && cells[j].first == other; ++j)
+            if (cells[j].second > a) pairs.emplace_back(a, cells[j].second);
+        }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  // Union-find over the pairs that are coplanar and hold a strip.
+  std::vector<int> parent(members.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+  };
+  const double min_cos = std::cos(config.merge_max_angle_deg * kPi / 180.0);
+  for (const auto& [a, b] : pairs) {
+    const PlaneFit &fa = fits[static_cast<std::size_t>(a)], &fb = fits[static_cast<std::size_t>(b)];
+    if (std::min(fa.std_devs[1], fb.std_devs[1]) > config.scan_line_max_width_std) continue;
+    if (std::abs(fa.normal.dot(fb.normal)) < min_cos) continue;
+    if (std::abs(fa.normal.dot(fb.centroid) - fa.offset) > config.merge_max_distance ||
+        std::abs(fb.normal.dot(fa.centroid) - fb.offset) > config.merge_max_distance) continue;
+    // The larger region stays the root: the smaller ones are relabelled into it.
+    const int ra = root(a), rb = root(b);
+    if (ra == rb) continue;
+    const auto size_of = [&](int i) { return growth.regions[static_cast<std::size_t>(members[static_cast<std::size_t>(i)])].nodes.size(); };
+    if (size_of(ra) >= size_of(rb)) parent[static_cast<std::size_t>(rb)] = ra;
+    else parent[static_cast<std::size_t>(ra)] = rb;
+  }
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const int r = root(static_cast<int>(i));
+    if (r == static_cast<int>(i)) continue;
+    const int into = members[static_cast<std::size_t>(r)];
+    growth.relabel(members[i], into);
+    growth.regions[static_cast<std::size_t>(into)].line_spacing = reach;
+  }
+}
+
 // Line 13: MergeRegions: touching regions with close normals whose centroids lie on each other's
 // plane become one; the older id survives. Contacts were recorded while growing, so no second
 // neighbour search is needed.
@@ -830,6 +914,10 @@ void RegionGrowingConfig::validate() const {
   require(merge_max_distance >= 0.0, "merge_max_distance must be >= 0 m");
   require(min_reliable_node_fraction >= 0.0 && min_reliable_node_fraction <= 1.0, "min_reliable_node_fraction must be in [0, 1]");
   require(refit_interval >= 1, "refit_interval must be >= 1");
+  require(scan_line_join_distance >= 0.0 && scan_line_join_distance <= 2.0,
+          "scan_line_join_distance must be in [0, 2] m (0: no joining), got " + std::to_string(scan_line_join_distance));
+  require(scan_line_max_width_std > 0.0 && std::isfinite(scan_line_max_width_std),
+          "scan_line_max_width_std must be finite and > 0 m, got " + std::to_string(scan_line_max_width_std));
   require(max_curvature >= 0.0 && std::isfinite(max_curvature), "max_curvature must be finite and >= 0 (0: no test), got " + std::to_string(max_curvature));
 }
 
@@ -840,6 +928,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
   restore_regions(growth, regions_, region_keys_);
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) growth.grow(r);
   grow_from_seeds(growth, nodes.size());
+  join_scan_lines(growth, config_);
   apply_thresholds(growth, config_);
   merge_regions(growth, config_);
   // Survivors keep their ids; new regions are numbered in the order they were seeded.

@@ -158,6 +158,37 @@ TEST(RegionGrowing, ABarrelsMantleIsNoPlaneButATableTopBesideItIs) {
   EXPECT_NEAR(regions[0].offset, 0.4, 0.002);
 }
 
+TEST(RegionGrowing, ScanLinesAcrossAFarTreadJoinButTwoLidsDoNot) {
+  // Five 5 cm strips 15 cm apart on one plane: what a far tread looks like between scan lines,
+  // beyond every growth stencil. Beside them, two coplanar 20 cm squares 11 cm apart.
+  std::mt19937 rng(6);
+  std::vector<Eigen::Vector3d> points;
+  for (int line = 0; line < 5; ++line) add_horizontal(points, 0.2 * line + 0.001, 0.2 * line + 0.051, 0.001, 0.599, 0.3, 0.002, rng);
+  add_horizontal(points, 0.001, 0.199, 1.0, 1.2, 0.3, 0.002, rng);
+  add_horizontal(points, 0.309, 0.509, 1.0, 1.2, 0.3, 0.002, rng);
+  const auto nodes = nodes_from_points(points, kSensor);
+  const auto count_in = [&](const std::vector<GrownRegion>& regions, double y0, double y1) {
+    int n = 0;
+    for (const auto& region : regions) n += region.centroid.y() > y0 && region.centroid.y() < y1 ? 1 : 0;
+    return n;
+  };
+  RegionGrowingConfig apart = test_config();
+  apart.scan_line_join_distance = 0.0;
+  RegionGrower without_join(apart);
+  const auto& separate = without_join.update(nodes);
+  EXPECT_EQ(count_in(separate, 0.0, 0.6), 5) << "each strip alone is a region";
+  EXPECT_EQ(count_in(separate, 1.0, 1.2), 2);
+
+  RegionGrower with_join(test_config());
+  const auto& joined = with_join.update(nodes);
+  ASSERT_EQ(count_in(joined, 0.0, 0.6), 1);
+  EXPECT_EQ(count_in(joined, 1.0, 1.2), 2) << "two wide coplanar surfaces 11 cm apart stay apart";
+  for (const auto& region : joined) {
+    EXPECT_LT(angle_deg(region.normal, Eigen::Vector3d::UnitZ()), 0.5);
+    EXPECT_NEAR(region.offset, 0.3, 0.002);
+  }
+}
+
 TEST(RegionGrowing, SmallPatchesAndNoiseMakeNoRegion) {
   std::mt19937 rng(3);
   std::vector<Eigen::Vector3d> points;
@@ -256,6 +287,12 @@ TEST(RegionGrowing, AbsurdParametersAreRejected) {
   config.max_curvature = -1.0;
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config.max_curvature = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config = RegionGrowingConfig{};
+  config.scan_line_join_distance = -0.1;
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config = RegionGrowingConfig{};
+  config.scan_line_max_width_std = 0.0;
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
 }
 
