@@ -76,108 +76,28 @@ int max_squared_offset(double radius, double resolution) {
 class NeighbourTable {
  public:
   /// Neighbours within @p radius [cells] of each of @p keys (distinct); indices are positions in @p keys.
-  NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double radius)
-      : begin_(keys.size(), 0), count_(keys.size(), 0) {
-    const int reach = static_cast<int>(std::floor(radius + 1e-9));
-    const int side = kBlock + 2 * reach;  // <= 28 (radius <= 10 cells): a window row fits a 32-bit mask
-    // The stencil as rows along x: per (dz, dy), the offsets dx in [-half, half] (the centre excluded).
-    struct Row {
-      int dy, dz, half;
-      std::uint32_t bits;  // the row's 2 half + 1 cells, less the centre on the centre row
-      int d2_yz;
-    };
-    std::vector<Row> rows;
-    std::size_t stencil_size = 0;
-    for (const auto& offset : neighbour_offsets(radius, 1.0)) {
-      max_d2_ = std::max(max_d2_, offset.squaredNorm());
-      if (rows.empty() || rows.back().dy != offset.y() || rows.back().dz != offset.z()) rows.push_back({offset.y(), offset.z(), 0, 0, 0});
-      rows.back().half = std::max(rows.back().half, std::abs(offset.x()));
-      ++stencil_size;
-    }
-    for (Row& r : rows) {
-      r.bits = (std::uint32_t{2} << (2 * r.half)) - 1U;
-      if (r.dy == 0 && r.dz == 0) r.bits &= ~(std::uint32_t{1} << r.half);  // the node itself
-      r.d2_yz = r.dy * r.dy + r.dz * r.dz;
-    }
-    // Nodes grouped by block: number the blocks, then a counting sort.
-    KeyNumbering numbering;
-    std::vector<std::int32_t> block_of(keys.size());
-    std::vector<Eigen::Vector3i> blocks;
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      const Eigen::Vector3i block = block_key(keys[i]);
-      block_of[i] = numbering.insert(pack_key(block));
-      if (static_cast<std::size_t>(block_of[i]) == blocks.size()) blocks.push_back(block);
-    }
-    std::vector<std::int32_t> first(blocks.size() + 1, 0), order(keys.size());
-    for (const std::int32_t b : block_of) ++first[static_cast<std::size_t>(b) + 1];
-    std::partial_sum(first.begin(), first.end(), first.begin());
-    std::vector<std::int32_t> next(first.begin(), first.end() - 1);
-    for (std::size_t i = 0; i < keys.size(); ++i) order[static_cast<std::size_t>(next[static_cast<std::size_t>(block_of[i])]++)] = static_cast<std::int32_t>(i);
-
-    std::vector<Eigen::Vector3i> sorted_keys(keys.size());  // in block order: the window fill reads them in sequence
-    for (std::size_t k = 0; k < keys.size(); ++k) sorted_keys[k] = keys[static_cast<std::size_t>(order[k])];
-
-    const int span = (reach + kBlock - 1) / kBlock;  // blocks of apron on each side
-    const BlockLookup lookup(blocks, numbering, span);
-    // Each key goes to the window of its own block and of the blocks whose apron holds it (1.5^3
-    // windows on average at a reach of 2): listed per block by a count and a fill.
-    const auto for_each_window = [&](const Eigen::Vector3i& key, auto&& f) {
-      for (int z = (key.z() - reach) >> 3; z <= (key.z() + reach) >> 3; ++z)
-        for (int y = (key.y() - reach) >> 3; y <= (key.y() + reach) >> 3; ++y)
-          for (int x = (key.x() - reach) >> 3; x <= (key.x() + reach) >> 3; ++x)
-            if (const std::int32_t w = lookup.find(Eigen::Vector3i(x, y, z)); w >= 0) f(static_cast<std::size_t>(w));
-    };
-    std::vector<std::uint32_t> member_begin(blocks.size() + 1, 0);
-    for (const auto& key : sorted_keys) for_each_window(key, [&](std::size_t w) { ++member_begin[w + 1]; });
-    std::partial_sum(member_begin.begin(), member_begin.end(), member_begin.begin());
-    std::vector<std::int32_t> members(member_begin.back());  // positions in sorted_keys
-    {
-      std::vector<std::uint32_t> fill(member_begin.begin(), member_begin.end() - 1);
-      for (std::size_t k = 0; k < sorted_keys.size(); ++k)
-        for_each_window(sorted_keys[k], [&](std::size_t w) { members[fill[w]++] = static_cast<std::int32_t>(k); });
-    }
-    std::vector<std::int32_t> window(static_cast<std::size_t>(side) * side * side, -1);
-    std::vector<std::uint32_t> row_mask(static_cast<std::size_t>(side) * side, 0);  // per window row (y, z), its nodes' x bits
-    std::vector<std::int32_t> found(stencil_size);  // one node's neighbours, before they are appended
-    std::vector<std::uint16_t> found_d2(stencil_size);
+  NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double radius) : begin_(keys.size(), 0), count_(keys.size(), 0) {
+    const Stencil stencil = make_stencil(radius);
+    max_d2_ = stencil.max_d2;
+    const BlockOrder order = group_by_block(keys);
+    const BlockLookup lookup(order.blocks, order.numbering, (stencil.reach + kBlock - 1) / kBlock);
+    const WindowMembers windows = window_members(order, lookup, stencil.reach);
+    Window window(stencil.side);
     neighbour_.reserve(keys.size() * 16);
     d2_.reserve(keys.size() * 16);
-    for (std::size_t b = 0; b < blocks.size(); ++b) {
+    for (std::size_t b = 0; b < order.blocks.size(); ++b) {
       // The window: every node of this block and of the blocks around it that lies within reach.
-      const Eigen::Vector3i origin = blocks[b] * kBlock - Eigen::Vector3i::Constant(reach);
-      for (std::uint32_t m = member_begin[b]; m < member_begin[b + 1]; ++m) {
-        const auto k = static_cast<std::size_t>(members[m]);
-        const Eigen::Vector3i local = sorted_keys[k] - origin;
-        const int row = local.y() + side * local.z();
-        window[static_cast<std::size_t>(local.x() + side * row)] = order[k];
-        row_mask[static_cast<std::size_t>(row)] |= std::uint32_t{1} << local.x();
+      const Eigen::Vector3i origin = order.blocks[b] * kBlock - Eigen::Vector3i::Constant(stencil.reach);
+      for (std::uint32_t m = windows.begin[b]; m < windows.begin[b + 1]; ++m) {
+        const auto k = static_cast<std::size_t>(windows.members[m]);
+        window.set(order.sorted_keys[k] - origin, order.order[k]);
       }
-      // Each node of the block reads its stencil row by row from the masks: only occupied cells.
-      for (std::int32_t k = first[b]; k < first[b + 1]; ++k) {
-        const auto i = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
-        const Eigen::Vector3i local = sorted_keys[static_cast<std::size_t>(k)] - origin;
-        std::size_t n = 0;
-        for (const Row& r : rows) {
-          const int row = local.y() + r.dy + side * (local.z() + r.dz);
-          std::uint32_t bits = (row_mask[static_cast<std::size_t>(row)] >> (local.x() - r.half)) & r.bits;
-          const std::int32_t* line = window.data() + side * row + local.x() - r.half;
-          for (; bits != 0U; bits &= bits - 1U) {
-            const int at = std::countr_zero(bits);
-            found[n] = line[at];
-            found_d2[n] = static_cast<std::uint16_t>((at - r.half) * (at - r.half) + r.d2_yz);
-            ++n;
-          }
-        }
-        const std::size_t start = neighbour_.size();
-        neighbour_.insert(neighbour_.end(), found.begin(), found.begin() + static_cast<std::ptrdiff_t>(n));
-        d2_.insert(d2_.end(), found_d2.begin(), found_d2.begin() + static_cast<std::ptrdiff_t>(n));
-        begin_[i] = static_cast<std::uint32_t>(start);
-        count_[i] = static_cast<std::uint32_t>(n);
+      for (std::int32_t k = order.first[b]; k < order.first[b + 1]; ++k) {
+        append(static_cast<std::size_t>(order.order[static_cast<std::size_t>(k)]), window,
+               order.sorted_keys[static_cast<std::size_t>(k)] - origin, stencil);
       }
-      for (std::uint32_t m = member_begin[b]; m < member_begin[b + 1]; ++m) {  // the window's stale ids are masked out
-        const Eigen::Vector3i local = sorted_keys[static_cast<std::size_t>(members[m])] - origin;
-        row_mask[static_cast<std::size_t>(local.y() + side * local.z())] = 0;
-      }
+      for (std::uint32_t m = windows.begin[b]; m < windows.begin[b + 1]; ++m)
+        window.clear(order.sorted_keys[static_cast<std::size_t>(windows.members[m])] - origin);
     }
   }
 
@@ -196,6 +116,62 @@ class NeighbourTable {
 
  private:
   static constexpr int kBlock = 8;
+
+  // The stencil as rows along x: per (dz, dy), the offsets dx in [-half, half], the centre excluded.
+  struct Row {
+    int dy, dz, half;
+    std::uint32_t bits;  // the row's 2 half + 1 cells, less the centre on the centre row
+    int d2_yz;
+  };
+  struct Stencil {
+    std::vector<Row> rows;
+    int reach = 0, side = 0, max_d2 = 0;  // side: of the window, <= 28 (radius <= 10 cells): a row fits 32 bits
+  };
+  static Stencil make_stencil(double radius) {
+    Stencil stencil;
+    stencil.reach = static_cast<int>(std::floor(radius + 1e-9));
+    stencil.side = kBlock + 2 * stencil.reach;
+    for (const auto& offset : neighbour_offsets(radius, 1.0)) {
+      stencil.max_d2 = std::max(stencil.max_d2, offset.squaredNorm());
+      auto& rows = stencil.rows;
+      if (rows.empty() || rows.back().dy != offset.y() || rows.back().dz != offset.z()) rows.push_back({offset.y(), offset.z(), 0, 0, 0});
+      rows.back().half = std::max(rows.back().half, std::abs(offset.x()));
+    }
+    for (Row& r : stencil.rows) {
+      r.bits = (std::uint32_t{2} << (2 * r.half)) - 1U;
+      if (r.dy == 0 && r.dz == 0) r.bits &= ~(std::uint32_t{1} << r.half);  // the node itself
+      r.d2_yz = r.dy * r.dy + r.dz * r.dz;
+    }
+    return stencil;
+  }
+
+  // Keys grouped by block: the blocks numbered as keys first reach them, then a counting sort.
+  struct BlockOrder {
+    KeyNumbering numbering;
+    std::vector<Eigen::Vector3i> blocks;
+    std::vector<std::int32_t> first;        // per block, its first position in order
+    std::vector<std::int32_t> order;        // key indices, block by block
+    std::vector<Eigen::Vector3i> sorted_keys;  // keys in that order: the window fill reads them in sequence
+  };
+  static BlockOrder group_by_block(const std::vector<Eigen::Vector3i>& keys) {
+    BlockOrder out;
+    std::vector<std::int32_t> block_of(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const Eigen::Vector3i block = block_key(keys[i]);
+      block_of[i] = out.numbering.insert(pack_key(block));
+      if (static_cast<std::size_t>(block_of[i]) == out.blocks.size()) out.blocks.push_back(block);
+    }
+    out.first.assign(out.blocks.size() + 1, 0);
+    for (const std::int32_t b : block_of) ++out.first[static_cast<std::size_t>(b) + 1];
+    std::partial_sum(out.first.begin(), out.first.end(), out.first.begin());
+    std::vector<std::int32_t> next(out.first.begin(), out.first.end() - 1);
+    out.order.resize(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) out.order[static_cast<std::size_t>(next[static_cast<std::size_t>(block_of[i])]++)] = static_cast<std::int32_t>(i);
+    out.sorted_keys.resize(keys.size());
+    for (std::size_t k = 0; k < keys.size(); ++k) out.sorted_keys[k] = keys[static_cast<std::size_t>(out.order[k])];
+    return out;
+  }
+
   // Block number by block coordinates: a dense grid over the blocks' bounding box (padded by the
   // apron) when that is at most 64 cells per block (and 32 MB), one load per lookup; else the hash numbering.
   class BlockLookup {
@@ -225,6 +201,63 @@ class NeighbourTable {
     Eigen::Vector3i low_ = Eigen::Vector3i::Zero(), size_ = Eigen::Vector3i::Zero();
     std::vector<std::int32_t> grid_;
   };
+
+  // Per block, the keys its window holds: its own and those in the apron of the stencil's reach
+  // (1.5^3 windows per key on average at a reach of 2), listed by a count and a fill.
+  struct WindowMembers {
+    std::vector<std::uint32_t> begin;  // per block, its first entry in members
+    std::vector<std::int32_t> members;  // positions in BlockOrder::sorted_keys
+  };
+  static WindowMembers window_members(const BlockOrder& order, const BlockLookup& lookup, int reach) {
+    const auto for_each_window = [&](const Eigen::Vector3i& key, auto&& f) {
+      for (int z = (key.z() - reach) >> 3; z <= (key.z() + reach) >> 3; ++z)
+        for (int y = (key.y() - reach) >> 3; y <= (key.y() + reach) >> 3; ++y)
+          for (int x = (key.x() - reach) >> 3; x <= (key.x() + reach) >> 3; ++x)
+            if (const std::int32_t w = lookup.find(Eigen::Vector3i(x, y, z)); w >= 0) f(static_cast<std::size_t>(w));
+    };
+    WindowMembers out;
+    out.begin.assign(order.blocks.size() + 1, 0);
+    for (const auto& key : order.sorted_keys) for_each_window(key, [&](std::size_t w) { ++out.begin[w + 1]; });
+    std::partial_sum(out.begin.begin(), out.begin.end(), out.begin.begin());
+    out.members.resize(out.begin.back());
+    std::vector<std::uint32_t> fill(out.begin.begin(), out.begin.end() - 1);
+    for (std::size_t k = 0; k < order.sorted_keys.size(); ++k)
+      for_each_window(order.sorted_keys[k], [&](std::size_t w) { out.members[fill[w]++] = static_cast<std::int32_t>(k); });
+    return out;
+  }
+
+  // A block's window: node ids by cell, and per row (y, z) a bit mask of its occupied cells, which
+  // alone says what is current (stale ids of earlier blocks stay, masked out).
+  struct Window {
+    int side;
+    std::vector<std::int32_t> ids;
+    std::vector<std::uint32_t> row_mask;
+    explicit Window(int s)
+        : side(s), ids(static_cast<std::size_t>(s) * s * s, -1), row_mask(static_cast<std::size_t>(s) * s, 0) {}
+    void set(const Eigen::Vector3i& local, std::int32_t id) {
+      const int row = local.y() + side * local.z();
+      ids[static_cast<std::size_t>(local.x() + side * row)] = id;
+      row_mask[static_cast<std::size_t>(row)] |= std::uint32_t{1} << local.x();
+    }
+    void clear(const Eigen::Vector3i& local) { row_mask[static_cast<std::size_t>(local.y() + side * local.z())] = 0; }
+  };
+
+  // Node @p i's list, read row by row from the window's masks: only the occupied cells.
+  void append(std::size_t i, const Window& window, const Eigen::Vector3i& local, const Stencil& stencil) {
+    begin_[i] = static_cast<std::uint32_t>(neighbour_.size());
+    for (const Row& r : stencil.rows) {
+      const int row = local.y() + r.dy + window.side * (local.z() + r.dz);
+      std::uint32_t bits = (window.row_mask[static_cast<std::size_t>(row)] >> (local.x() - r.half)) & r.bits;
+      const std::int32_t* line = window.ids.data() + window.side * row + local.x() - r.half;
+      for (; bits != 0U; bits &= bits - 1U) {
+        const int at = std::countr_zero(bits);
+        neighbour_.push_back(line[at]);
+        d2_.push_back(static_cast<std::uint16_t>((at - r.half) * (at - r.half) + r.d2_yz));
+      }
+    }
+    count_[i] = static_cast<std::uint32_t>(neighbour_.size()) - begin_[i];
+  }
+
   static Eigen::Vector3i block_key(const Eigen::Vector3i& key) { return {key.x() >> 3, key.y() >> 3, key.z() >> 3}; }
   std::vector<std::uint32_t> begin_, count_;  // per node, its span of neighbour_ / d2_
   std::vector<std::int32_t> neighbour_;
