@@ -813,41 +813,41 @@ void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
   }
 }
 
-// Far surfaces seen at a grazing angle are crossed by scan lines further apart than any growth
-// stencil (17-20 cm on the stairs' landing): each line grows into a strip of its own, too small or
-// too sparse for the thresholds. Before them, coplanar regions (as MergeRegions tests it) join when
-// one of the two is a strip (minor-axis std <= scan_line_max_width_std) and their nodes lie in the
-// same or neighbouring cells of a grid of scan_line_join_distance. Two wide surfaces never join
-// this way (two coplanar barrel lids 11 cm apart stay two regions).
-void join_scan_lines(Growth& growth, const RegionGrowingConfig& config) {
-  constexpr int kMinStripNodes = 8;  // a strip of fewer nodes is noise
-  const double reach = config.scan_line_join_distance;
-  if (reach <= 0.0) return;
-  // Regions worth joining, with their plane and the grid cells their nodes occupy.
-  std::vector<int> members;
+// The regions that may join (>= 8 nodes: fewer is noise), their planes and the cells of a grid of
+// @p cell_size that their nodes occupy, each (cell, region) once.
+struct JoinCandidates {
+  std::vector<int> regions;
   std::vector<PlaneFit> fits;
-  std::vector<std::pair<std::uint64_t, int>> cells;  // distinct (packed cell, index into members)
-  common::FlatTable<int> last_member;                 // cell -> the last member that listed it
+  std::vector<std::pair<std::uint64_t, int>> cells;  // (packed cell, index into regions), sorted
+};
+JoinCandidates join_candidates(const Growth& growth, double cell_size) {
+  constexpr std::size_t kMinStripNodes = 8;
+  JoinCandidates out;
+  common::FlatTable<int> last_listed;  // cell -> the last candidate that listed it
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
-    if (static_cast<int>(region.nodes.size()) < kMinStripNodes) continue;
-    const int index = static_cast<int>(members.size());
-    members.push_back(r);
-    fits.push_back(fit_plane(region.sums));
+    if (region.nodes.size() < kMinStripNodes) continue;
+    const int index = static_cast<int>(out.regions.size());
+    out.regions.push_back(r);
+    out.fits.push_back(fit_plane(region.sums));
     std::uint64_t previous = ~std::uint64_t{0};
     for (const std::int32_t node : region.nodes) {
-      const std::uint64_t cell = pack_key((growth.mean(node) / reach).array().floor().cast<int>().matrix());
+      const std::uint64_t cell = pack_key((growth.mean(node) / cell_size).array().floor().cast<int>().matrix());
       if (cell == previous) continue;  // successive nodes mostly share a cell
       previous = cell;
-      const auto [member, inserted] = last_member.try_emplace(cell, index);
-      if (!inserted && *member == index) continue;
-      *member = index;
-      cells.emplace_back(cell, index);
+      const auto [listed, inserted] = last_listed.try_emplace(cell, index);
+      if (!inserted && *listed == index) continue;
+      *listed = index;
+      out.cells.emplace_back(cell, index);
     }
   }
-  // Candidate pairs: regions in the same or neighbouring cells.
+  std::sort(out.cells.begin(), out.cells.end());
+  return out;
+}
+
+// Pairs (a < b) of candidates with cells in the same or neighbouring grid cells, distinct.
+std::vector<std::pair<int, int>> neighbouring_pairs(const std::vector<std::pair<std::uint64_t, int>>& cells) {
   common::FlatTable<std::int32_t> first_of_cell;  // cell -> its first entry in the sorted list
-  std::sort(cells.begin(), cells.end());
   first_of_cell.reset(cells.size());
   for (std::size_t k = 0; k < cells.size(); ++k) (void)first_of_cell.try_emplace(cells[k].first, static_cast<std::int32_t>(k));
   std::vector<std::pair<int, int>> pairs;
@@ -857,39 +857,50 @@ void join_scan_lines(Growth& growth, const RegionGrowingConfig& config) {
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const std::uint64_t other = pack_key(cell + Eigen::Vector3i(dx, dy, dz));
-          const std::int32_t* k = first_of_cell.find(other);
-          for (std::size_t j = k == nullptr ? cells.size() : static_cast<std::size_t>(*k); j < cells.size() && cells[j].first == other; ++j)
+          const std::int32_t* first = first_of_cell.find(other);
+          for (std::size_t j = first == nullptr ? cells.size() : static_cast<std::size_t>(*first); j < cells.size() && cells[j].first == other; ++j)
             if (cells[j].second > a) pairs.emplace_back(a, cells[j].second);
         }
   }
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  // Union-find over the pairs that are coplanar and hold a strip.
-  std::vector<int> parent(members.size());
+  return pairs;
+}
+
+// Far surfaces seen at a grazing angle are crossed by scan lines further apart than any growth
+// stencil (17-20 cm on the stairs' landing): each line grows into a strip of its own, too small or
+// too sparse for the thresholds. Before them, coplanar regions (as MergeRegions tests it) join when
+// one of the two is a strip (minor-axis std <= scan_line_max_width_std) and their nodes lie in the
+// same or neighbouring cells of a grid of scan_line_join_distance. Two wide surfaces never join
+// this way (two coplanar barrel lids 11 cm apart stay two regions).
+void join_scan_lines(Growth& growth, const RegionGrowingConfig& config) {
+  const double reach = config.scan_line_join_distance;
+  if (reach <= 0.0) return;
+  const JoinCandidates candidates = join_candidates(growth, reach);
+  std::vector<int> parent(candidates.regions.size());
   std::iota(parent.begin(), parent.end(), 0);
   const auto root = [&](int i) {
     while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
     return i;
   };
+  const auto size_of = [&](int i) { return growth.regions[static_cast<std::size_t>(candidates.regions[static_cast<std::size_t>(i)])].nodes.size(); };
   const double min_cos = std::cos(config.merge_max_angle_deg * kPi / 180.0);
-  for (const auto& [a, b] : pairs) {
-    const PlaneFit &fa = fits[static_cast<std::size_t>(a)], &fb = fits[static_cast<std::size_t>(b)];
+  for (const auto& [a, b] : neighbouring_pairs(candidates.cells)) {
+    const PlaneFit &fa = candidates.fits[static_cast<std::size_t>(a)], &fb = candidates.fits[static_cast<std::size_t>(b)];
     if (std::min(fa.std_devs[1], fb.std_devs[1]) > config.scan_line_max_width_std) continue;
     if (std::abs(fa.normal.dot(fb.normal)) < min_cos) continue;
     if (std::abs(fa.normal.dot(fb.centroid) - fa.offset) > config.merge_max_distance ||
         std::abs(fb.normal.dot(fa.centroid) - fb.offset) > config.merge_max_distance) continue;
-    // The larger region stays the root: the smaller ones are relabelled into it.
     const int ra = root(a), rb = root(b);
     if (ra == rb) continue;
-    const auto size_of = [&](int i) { return growth.regions[static_cast<std::size_t>(members[static_cast<std::size_t>(i)])].nodes.size(); };
-    if (size_of(ra) >= size_of(rb)) parent[static_cast<std::size_t>(rb)] = ra;
-    else parent[static_cast<std::size_t>(ra)] = rb;
+    const bool keep_a = size_of(ra) >= size_of(rb);  // the larger stays the root: the smaller are relabelled into it
+    parent[static_cast<std::size_t>(keep_a ? rb : ra)] = keep_a ? ra : rb;
   }
-  for (std::size_t i = 0; i < members.size(); ++i) {
+  for (std::size_t i = 0; i < candidates.regions.size(); ++i) {
     const int r = root(static_cast<int>(i));
     if (r == static_cast<int>(i)) continue;
-    const int into = members[static_cast<std::size_t>(r)];
-    growth.relabel(members[i], into);
+    const int into = candidates.regions[static_cast<std::size_t>(r)];
+    growth.relabel(candidates.regions[i], into);
     growth.regions[static_cast<std::size_t>(into)].line_spacing = reach;
   }
 }
