@@ -42,6 +42,14 @@ def test_out_of_range_parameter_is_value_error_with_cpp_message():
         planemap.RegionPipeline(config)
     with pytest.raises(ValueError, match="resolution"):
         config.validate()
+    config = planemap.RegionConfig()
+    config.growing.max_curvature = -1.0
+    with pytest.raises(ValueError, match="max_curvature must be finite and >= 0"):
+        planemap.RegionPipeline(config)
+    config = planemap.RegionConfig()
+    config.growing.scan_line_join_distance = 5.0
+    with pytest.raises(ValueError, match="scan_line_join_distance must be in"):
+        planemap.RegionPipeline(config)
 
 
 def test_wrong_type_names_the_parameter():
