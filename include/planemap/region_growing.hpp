@@ -53,7 +53,7 @@ struct RegionGrowingConfig {
   double scan_line_join_distance = 0.2;   ///< Before the thresholds, coplanar regions (merge_max_angle_deg,
                                           ///< merge_max_distance) join when one is a strip (scan_line_max_width_std)
                                           ///< and their nodes lie in the same or neighbouring cells of a grid this
-                                          ///< size [m]: the scan lines across a far tread. 0: no joining.
+                                          ///< size [m] (>= resolution, <= 2): the scan lines across a far tread. 0: no joining.
   double scan_line_max_width_std = 0.05;  ///< A strip: std of its node means across it at most this [m].
   double merge_max_angle_deg = 5.0;       ///< MergeRegions: normals closer than this ...
   double merge_max_distance = 0.02;       ///< ... centroids within this of each other's plane [m] ...

@@ -48,7 +48,7 @@ def test_out_of_range_parameter_is_value_error_with_cpp_message():
         planemap.RegionPipeline(config)
     config = planemap.RegionConfig()
     config.growing.scan_line_join_distance = 5.0
-    with pytest.raises(ValueError, match="scan_line_join_distance must be in"):
+    with pytest.raises(ValueError, match="scan_line_join_distance must be 0"):
         planemap.RegionPipeline(config)
 
 

@@ -958,8 +958,8 @@ void RegionGrowingConfig::validate() const {
   require(merge_max_distance >= 0.0, "merge_max_distance must be >= 0 m");
   require(min_reliable_node_fraction >= 0.0 && min_reliable_node_fraction <= 1.0, "min_reliable_node_fraction must be in [0, 1]");
   require(refit_interval >= 1, "refit_interval must be >= 1");
-  require(scan_line_join_distance >= 0.0 && scan_line_join_distance <= 2.0,
-          "scan_line_join_distance must be in [0, 2] m (0: no joining), got " + std::to_string(scan_line_join_distance));
+  require(scan_line_join_distance == 0.0 || (scan_line_join_distance >= resolution && scan_line_join_distance <= 2.0),
+          "scan_line_join_distance must be 0 (no joining) or in [resolution, 2] m, got " + std::to_string(scan_line_join_distance));
   require(scan_line_max_width_std > 0.0 && std::isfinite(scan_line_max_width_std),
           "scan_line_max_width_std must be finite and > 0 m, got " + std::to_string(scan_line_max_width_std));
   require(max_curvature >= 0.0 && std::isfinite(max_curvature), "max_curvature must be finite and >= 0 (0: no test), got " + std::to_string(max_curvature));

@@ -291,6 +291,8 @@ TEST(RegionGrowing, AbsurdParametersAreRejected) {
   config = RegionGrowingConfig{};
   config.scan_line_join_distance = -0.1;
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config.scan_line_join_distance = 1e-6;  // finer than a cell
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config = RegionGrowingConfig{};
   config.scan_line_max_width_std = 0.0;
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
