@@ -45,6 +45,32 @@ class KeyNumbering {
   std::size_t size_ = 0;
 };
 
+// Items grouped by a key: the groups numbered in the order items first reach them, then the items
+// sorted by group with a counting sort (stable: by item index within a group).
+struct KeyGroups {
+  KeyNumbering numbering;
+  std::vector<Eigen::Vector3i> keys;  // per group, its key
+  std::vector<std::int32_t> group_of;  // per item, its group
+  std::vector<std::int32_t> first;     // per group, its first position in order (one past the last group too)
+  std::vector<std::int32_t> order;     // item indices, group by group
+};
+KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys) {
+  KeyGroups out;
+  out.group_of.resize(item_keys.size());
+  for (std::size_t i = 0; i < item_keys.size(); ++i) {
+    out.group_of[i] = out.numbering.insert(pack_key(item_keys[i]));
+    if (static_cast<std::size_t>(out.group_of[i]) == out.keys.size()) out.keys.push_back(item_keys[i]);
+  }
+  out.first.assign(out.keys.size() + 1, 0);
+  for (const std::int32_t g : out.group_of) ++out.first[static_cast<std::size_t>(g) + 1];
+  std::partial_sum(out.first.begin(), out.first.end(), out.first.begin());
+  std::vector<std::int32_t> next(out.first.begin(), out.first.end() - 1);
+  out.order.resize(item_keys.size());
+  for (std::size_t i = 0; i < item_keys.size(); ++i)
+    out.order[static_cast<std::size_t>(next[static_cast<std::size_t>(out.group_of[i])]++)] = static_cast<std::int32_t>(i);
+  return out;
+}
+
 // All cell offsets whose centres lie within the search radius: the radius search visits only these,
 // never the whole map (the paper prunes octants; a hashed grid needs no pruning at all).
 std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution) {
@@ -80,20 +106,21 @@ class NeighbourTable {
     const Stencil stencil = make_stencil(radius);
     max_d2_ = stencil.max_d2;
     const BlockOrder order = group_by_block(keys);
-    const BlockLookup lookup(order.blocks, order.numbering, (stencil.reach + kBlock - 1) / kBlock);
+    const BlockLookup lookup(order.groups.keys, order.groups.numbering, (stencil.reach + kBlock - 1) / kBlock);
     const WindowMembers windows = window_members(order, lookup, stencil.reach);
     Window window(stencil.side);
     neighbour_.reserve(keys.size() * 16);
     d2_.reserve(keys.size() * 16);
-    for (std::size_t b = 0; b < order.blocks.size(); ++b) {
+    const KeyGroups& blocks = order.groups;
+    for (std::size_t b = 0; b < blocks.keys.size(); ++b) {
       // The window: every node of this block and of the blocks around it that lies within reach.
-      const Eigen::Vector3i origin = order.blocks[b] * kBlock - Eigen::Vector3i::Constant(stencil.reach);
+      const Eigen::Vector3i origin = blocks.keys[b] * kBlock - Eigen::Vector3i::Constant(stencil.reach);
       for (std::uint32_t m = windows.begin[b]; m < windows.begin[b + 1]; ++m) {
         const auto k = static_cast<std::size_t>(windows.members[m]);
-        window.set(order.sorted_keys[k] - origin, order.order[k]);
+        window.set(order.sorted_keys[k] - origin, blocks.order[k]);
       }
-      for (std::int32_t k = order.first[b]; k < order.first[b + 1]; ++k) {
-        append(static_cast<std::size_t>(order.order[static_cast<std::size_t>(k)]), window,
+      for (std::int32_t k = blocks.first[b]; k < blocks.first[b + 1]; ++k) {
+        append(static_cast<std::size_t>(blocks.order[static_cast<std::size_t>(k)]), window,
                order.sorted_keys[static_cast<std::size_t>(k)] - origin, stencil);
       }
       for (std::uint32_t m = windows.begin[b]; m < windows.begin[b + 1]; ++m)
@@ -145,30 +172,16 @@ class NeighbourTable {
     return stencil;
   }
 
-  // Keys grouped by block: the blocks numbered as keys first reach them, then a counting sort.
+  // Keys grouped by block, and the keys in that order: the window fill reads them in sequence.
   struct BlockOrder {
-    KeyNumbering numbering;
-    std::vector<Eigen::Vector3i> blocks;
-    std::vector<std::int32_t> first;        // per block, its first position in order
-    std::vector<std::int32_t> order;        // key indices, block by block
-    std::vector<Eigen::Vector3i> sorted_keys;  // keys in that order: the window fill reads them in sequence
+    KeyGroups groups;
+    std::vector<Eigen::Vector3i> sorted_keys;
   };
   static BlockOrder group_by_block(const std::vector<Eigen::Vector3i>& keys) {
-    BlockOrder out;
-    std::vector<std::int32_t> block_of(keys.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      const Eigen::Vector3i block = block_key(keys[i]);
-      block_of[i] = out.numbering.insert(pack_key(block));
-      if (static_cast<std::size_t>(block_of[i]) == out.blocks.size()) out.blocks.push_back(block);
-    }
-    out.first.assign(out.blocks.size() + 1, 0);
-    for (const std::int32_t b : block_of) ++out.first[static_cast<std::size_t>(b) + 1];
-    std::partial_sum(out.first.begin(), out.first.end(), out.first.begin());
-    std::vector<std::int32_t> next(out.first.begin(), out.first.end() - 1);
-    out.order.resize(keys.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) out.order[static_cast<std::size_t>(next[static_cast<std::size_t>(block_of[i])]++)] = static_cast<std::int32_t>(i);
-    out.sorted_keys.resize(keys.size());
-    for (std::size_t k = 0; k < keys.size(); ++k) out.sorted_keys[k] = keys[static_cast<std::size_t>(out.order[k])];
+    std::vector<Eigen::Vector3i> blocks(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) blocks[i] = block_key(keys[i]);
+    BlockOrder out{group_by_key(blocks), std::vector<Eigen::Vector3i>(keys.size())};
+    for (std::size_t k = 0; k < keys.size(); ++k) out.sorted_keys[k] = keys[static_cast<std::size_t>(out.groups.order[k])];
     return out;
   }
 
@@ -209,6 +222,7 @@ class NeighbourTable {
     std::vector<std::int32_t> members;  // positions in BlockOrder::sorted_keys
   };
   static WindowMembers window_members(const BlockOrder& order, const BlockLookup& lookup, int reach) {
+    const std::size_t num_blocks = order.groups.keys.size();
     const auto for_each_window = [&](const Eigen::Vector3i& key, auto&& f) {
       for (int z = (key.z() - reach) >> 3; z <= (key.z() + reach) >> 3; ++z)
         for (int y = (key.y() - reach) >> 3; y <= (key.y() + reach) >> 3; ++y)
@@ -216,7 +230,7 @@ class NeighbourTable {
             if (const std::int32_t w = lookup.find(Eigen::Vector3i(x, y, z)); w >= 0) f(static_cast<std::size_t>(w));
     };
     WindowMembers out;
-    out.begin.assign(order.blocks.size() + 1, 0);
+    out.begin.assign(num_blocks + 1, 0);
     for (const auto& key : order.sorted_keys) for_each_window(key, [&](std::size_t w) { ++out.begin[w + 1]; });
     std::partial_sum(out.begin.begin(), out.begin.end(), out.begin.begin());
     out.members.resize(out.begin.back());
@@ -310,30 +324,20 @@ struct Moments {
 // each cell keeps the moments of its nodes so that a wide local plane costs 33 additions.
 class CoarseCells {
  public:
-  // Number the coarse cells in the order nodes first reach them, then sort the nodes by cell with
-  // a counting sort.
+  // The nodes grouped by coarse cell (group_by_key), each cell's moments, its neighbour list.
   /// @p reach: the sparse stencil's radius in coarse cells.
-  CoarseCells(const std::vector<SurfaceNode>& nodes, double reach) : order_(nodes.size()), cell_of_(nodes.size()) {
+  CoarseCells(const std::vector<SurfaceNode>& nodes, double reach) {
     if (!nodes.empty()) reference_ = nodes.front().mean;
-    KeyNumbering numbering;
-    std::vector<std::int32_t>& cell_of = cell_of_;
-    std::vector<Eigen::Vector3i> keys;
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      const Eigen::Vector3i key = coarse(nodes[i].key);
-      cell_of[i] = numbering.insert(pack_key(key));
-      if (static_cast<std::size_t>(cell_of[i]) == keys.size()) keys.push_back(key);
-    }
-    begin_.assign(keys.size() + 1, 0);
-    for (const std::int32_t c : cell_of) ++begin_[static_cast<std::size_t>(c) + 1];
-    std::partial_sum(begin_.begin(), begin_.end(), begin_.begin());
-    std::vector<std::int32_t> next(begin_.begin(), begin_.end() - 1);
-    moments_.resize(keys.size());
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      const auto c = static_cast<std::size_t>(cell_of[i]);
-      order_[static_cast<std::size_t>(next[c]++)] = static_cast<std::int32_t>(i);
-      moments_[c].add(nodes[i].mean - reference_, nodes[i].num_points);
-    }
-    around_.emplace(keys, reach);
+    std::vector<Eigen::Vector3i> coarse_keys(nodes.size());
+    for (std::size_t i = 0; i < nodes.size(); ++i) coarse_keys[i] = coarse(nodes[i].key);
+    KeyGroups cells = group_by_key(coarse_keys);
+    moments_.resize(cells.keys.size());
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      moments_[static_cast<std::size_t>(cells.group_of[i])].add(nodes[i].mean - reference_, nodes[i].num_points);
+    around_.emplace(cells.keys, reach);
+    cell_of_ = std::move(cells.group_of);
+    begin_ = std::move(cells.first);
+    order_ = std::move(cells.order);
   }
 
   static Eigen::Vector3i coarse(const Eigen::Vector3i& key) { return {key.x() >> 1, key.y() >> 1, key.z() >> 1}; }
