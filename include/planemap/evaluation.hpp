@@ -4,6 +4,7 @@
 /// asks for (area on true faces, area over nothing, coverage of steppable faces, normal errors,
 /// regions spanning two faces, faces split in two), measured the same way for planemap and peers.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -37,6 +38,18 @@ struct FaceScore {
   int regions = 0;                   ///< Regions whose majority face this is.
 };
 
+/// How many of a region's labelled points carry one ground-truth label (-1: no face, a mixed return).
+struct LabelShare {
+  std::int32_t label = -1;
+  std::size_t points = 0;
+};
+
+/// A region whose majority face holds less than min_majority, with its two largest labels.
+struct SpanningRegion {
+  std::int32_t region_id = -1;
+  std::array<LabelShare, 2> largest{};
+};
+
 /// Figures for one result. Areas in m^2, fractions in [0, 1], angles in degrees.
 struct RegionEvaluation {
   double polygon_area = 0.0;                ///< Convex polygon area of all regions.
@@ -51,6 +64,7 @@ struct RegionEvaluation {
   int faces_split = 0;                      ///< Scored steppable faces that are the majority face of >= 2 regions.
   int num_regions = 0;
   std::vector<FaceScore> faces;             ///< One per scored steppable face, in ground-truth order.
+  std::vector<SpanningRegion> spanning;     ///< The regions counted in regions_spanning_two_faces.
 };
 
 /// Scores @p regions (in the world frame) found in @p clouds with per-point @p labels (the region id

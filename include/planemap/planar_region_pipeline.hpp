@@ -39,6 +39,13 @@ struct PlanarRegionConfig {
   /// count) with the footprint in cells of 4 map cells, when that exceeds hull.alpha_radius. At 2.5
   /// a fully sampled 2 cm surface keeps about the 5 cm alpha. 0: hull.alpha_radius for every region.
   double hull_alpha_spacing_factor = 2.5;
+  /// The hull's samples are the node means, and on a region's rim (a node with an empty cell among
+  /// its 8 in the plane) also the ends of its points' in-plane extent: mean +- this times
+  /// sqrt(3 lambda) along each principal axis of the points' covariance projected on the plane (the
+  /// half-width of a uniform spread, so 1 reaches the outermost points), at most half a cell. A rim
+  /// node's mean lies inside the surface by half the part of its cell that the surface fills; the
+  /// extent gives that strip back. In [0, 1]; 0: the means alone.
+  double hull_node_extent = 1.0;
 
   /// @throws InvalidArgument naming the first out-of-range parameter.
   void validate() const;

@@ -34,6 +34,10 @@ struct RegionGrowingConfig {
   double max_plane_distance = 0.015;      ///< Additive rule: |n . mean - d| of a node to the region plane [m];
                                           ///< 2 cm lets a top take in the low edge of a neighbour tilted 15 deg.
   double max_normal_angle_deg = 20.0;     ///< Additive rule: angle between node and region normals [deg].
+  double flat_node_max_normal_angle_deg = 10.0;  ///< ... for a node flat enough to seed (its close neighbourhood
+                                          ///< defines a plane, surface variance < seed_max_surface_variance) [deg];
+                                          ///< at most max_normal_angle_deg applies. Keeps a block top out of its
+                                          ///< 15 deg tilted neighbour.
   double seed_max_surface_variance = 0.01;///< Seeds: nodes flatter than this (lambda_min / trace).
   std::uint32_t min_neighbourhood_points = 8;  ///< Points a node's local plane needs (spread in two directions).
                                           ///< A node short of them within neighbourhood_radius tries

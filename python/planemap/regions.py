@@ -131,6 +131,9 @@ class RegionGrowingConfig:
         Additive rule: node mean to region plane [m].
     max_normal_angle_deg : float
         Additive rule: node to region normal [deg].
+    flat_node_max_normal_angle_deg : float
+        ... for a node flat enough to seed (its close neighbourhood defines a plane with surface
+        variance below ``seed_max_surface_variance``) [deg]; at most ``max_normal_angle_deg`` applies.
     seed_max_surface_variance : float
         Seeds are flatter than this (lambda_min / trace).
     min_neighbourhood_points : int
@@ -162,6 +165,7 @@ class RegionGrowingConfig:
     neighbourhood_radius: float = 0.03
     max_plane_distance: float = 0.015
     max_normal_angle_deg: float = 20.0
+    flat_node_max_normal_angle_deg: float = 10.0
     seed_max_surface_variance: float = 0.01
     min_neighbourhood_points: int = 8
     min_reliable_node_fraction: float = 0.5
@@ -265,6 +269,9 @@ class RegionConfig(CheckedConfig):
     hull_alpha_spacing_factor : float
         A region sampled more sparsely than its cells gets a wider alpha: this many times the mean
         spacing of its node samples when that exceeds ``hull.alpha_radius``; 0: a fixed alpha.
+    hull_node_extent : float
+        Rim nodes add the ends of their points' in-plane extent to the hull samples: mean +- this
+        times sqrt(3 lambda) per principal axis, at most half a cell; in [0, 1], 0: the means alone.
 
     Notes
     -----
@@ -281,6 +288,7 @@ class RegionConfig(CheckedConfig):
     decomposition: ConvexDecompositionSettings = field(default_factory=ConvexDecompositionSettings)
     min_hull_points: int = 8
     hull_alpha_spacing_factor: float = 2.5
+    hull_node_extent: float = 1.0
 
     _check = staticmethod(_planemap.check_region_config)
 

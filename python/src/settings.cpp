@@ -200,6 +200,7 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("neighbourhood_radius", g.neighbourhood_radius);
     s.field("max_plane_distance", g.max_plane_distance);
     s.field("max_normal_angle_deg", g.max_normal_angle_deg);
+    s.field("flat_node_max_normal_angle_deg", g.flat_node_max_normal_angle_deg);
     s.field("seed_max_surface_variance", g.seed_max_surface_variance);
     s.field("min_neighbourhood_points", g.min_neighbourhood_points);
     s.field("min_reliable_node_fraction", g.min_reliable_node_fraction);
@@ -217,6 +218,7 @@ void visit(V& v, PlanarRegionConfig& c) {
   v.section("decomposition", [&](V& s) { visit_decomposition(s, c.decomposition); });
   v.field("min_hull_points", c.min_hull_points);
   v.field("hull_alpha_spacing_factor", c.hull_alpha_spacing_factor);
+  v.field("hull_node_extent", c.hull_node_extent);
 }
 
 template <typename V>

@@ -50,6 +50,14 @@ def test_out_of_range_parameter_is_value_error_with_cpp_message():
     config.growing.scan_line_join_distance = 5.0
     with pytest.raises(ValueError, match="scan_line_join_distance must be 0"):
         planemap.RegionPipeline(config)
+    config = planemap.RegionConfig()
+    config.growing.flat_node_max_normal_angle_deg = 90.0
+    with pytest.raises(ValueError, match=r"flat_node_max_normal_angle_deg must be in \(0, 90\)"):
+        planemap.RegionPipeline(config)
+    config = planemap.RegionConfig()
+    config.hull_node_extent = 1.5
+    with pytest.raises(ValueError, match=r"hull_node_extent must be in \[0, 1\]"):
+        planemap.RegionPipeline(config)
 
 
 def test_wrong_type_names_the_parameter():

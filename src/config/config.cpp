@@ -86,6 +86,8 @@ void visit(Visitor& v, GrowingSection& s) {
   v.field("neighbourhood_radius", s.c.neighbourhood_radius, "a node's local plane: PCA of node means within this [m]");
   v.field("max_plane_distance", s.c.max_plane_distance, "additive rule: node mean to region plane [m]");
   v.field("max_normal_angle_deg", s.c.max_normal_angle_deg, "additive rule: node to region normal [deg]");
+  v.field("flat_node_max_normal_angle_deg", s.c.flat_node_max_normal_angle_deg,
+          "... for a node flat enough to seed [deg] (at most max_normal_angle_deg applies)");
   v.field("seed_max_surface_variance", s.c.seed_max_surface_variance, "seeds are flatter than this (lambda_min / trace)");
   v.field("min_neighbourhood_points", s.c.min_neighbourhood_points, "points within search_radius a node needs to seed or propagate");
   v.field("min_reliable_node_fraction", s.c.min_reliable_node_fraction, "regions mostly of sparse nodes are clutter");
@@ -107,6 +109,8 @@ void visit(Visitor& v, PolygonsSection& s) {
   v.field("min_hull_points", s.c.min_hull_points, "regions with fewer node samples get no polygon");
   v.field("alpha_spacing_factor", s.c.hull_alpha_spacing_factor,
           "sparse regions: alpha = this x the mean spacing of their samples, when wider (0: fixed alpha)");
+  v.field("node_extent", s.c.hull_node_extent,
+          "rim nodes add their points' extent to the hull: x sqrt(3 lambda), <= half a cell, in [0, 1] (0: means only)");
 }
 
 // The city map (`planemap city`): the parameters one tunes per data set; the rest keep the

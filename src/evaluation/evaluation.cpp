@@ -1,6 +1,7 @@
 #include "planemap/evaluation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <unordered_map>
@@ -63,6 +64,7 @@ struct RegionTruth {
   std::int32_t majority_face = -1;
   double majority_fraction = 0.0;
   bool ground = false;
+  std::array<LabelShare, 2> largest{};  // the two largest labels of its points (any label, -1 too)
 };
 
 // Which true face the region's points mostly lie on (the simulator labels every point). The
@@ -85,6 +87,8 @@ std::map<std::int32_t, RegionTruth> match_regions(const std::vector<PointCloud>&
     RegionTruth match;
     for (const auto& [face, n] : by_face) {
       total += n;
+      if (n > match.largest[1].points) match.largest[1] = {face, n};
+      if (match.largest[1].points > match.largest[0].points) std::swap(match.largest[0], match.largest[1]);
       const bool is_face = truth.find_face(face) != nullptr;
       if (n > best && (is_face || truth.find_object(face) != nullptr)) {
         best = n;
@@ -176,7 +180,10 @@ RegionEvaluation evaluate_regions(const RegionsDocument& regions, const std::vec
   for (const auto& region : regions.regions) {
     const auto it = matches.find(region.id);
     const RegionTruth match = it == matches.end() ? RegionTruth{} : it->second;
-    if (match.majority_fraction < settings.min_majority) ++out.regions_spanning_two_faces;
+    if (match.majority_fraction < settings.min_majority) {
+      ++out.regions_spanning_two_faces;
+      out.spanning.push_back({region.id, match.largest});
+    }
     if (!match.ground && match.majority_face >= 0) {
       const double cos = std::abs(region.normal.dot(truth.find_face(match.majority_face)->normal));
       normal_errors.push_back(std::acos(std::min(1.0, cos)) * 180.0 / kPi);

@@ -1,6 +1,8 @@
 #include "planemap/planar_region_pipeline.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -63,23 +65,64 @@ double alpha_for(const std::vector<Eigen::Vector2d>& flat, const PlanarRegionCon
   return std::max(config.hull.alpha_radius, config.hull_alpha_spacing_factor * spacing);
 }
 
-// The samples the alpha shape needs: every sample within two cells of an empty cell of the region's
+// A node on its region's plane: its mean, and the half-axes of its points' in-plane extent.
+struct FlatNode {
+  Eigen::Vector2d mean;
+  std::array<Eigen::Vector2d, 2> half_axes;
+};
+
+// The half-axes of a node's points on the plane of @p frame: the principal axes of their covariance
+// projected on it, each scaled to @p extent sqrt(3 lambda) and to at most half a cell.
+std::array<Eigen::Vector2d, 2> in_plane_extent(const SurfaceNode& node, const geometry::PlaneFrame& frame, double extent,
+                                                double resolution) {
+  if (extent <= 0.0 || node.num_points < 3) return {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  Eigen::Matrix<double, 3, 2> basis;
+  basis << frame.u, frame.v;
+  const Eigen::Matrix2d covariance = basis.transpose() * node.covariance * basis;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver;
+  solver.computeDirect(covariance);
+  std::array<Eigen::Vector2d, 2> axes;
+  for (int a = 0; a < 2; ++a) {
+    const double half = std::min(extent * std::sqrt(3.0 * std::max(solver.eigenvalues()[a], 0.0)), 0.5 * resolution);
+    axes[static_cast<std::size_t>(a)] = half * solver.eigenvectors().col(a);
+  }
+  return axes;
+}
+
+// Appends @p node's mean, and with @p rim also the four ends of its extent.
+void add_samples(const FlatNode& node, bool rim, std::vector<Eigen::Vector2d>& samples) {
+  samples.push_back(node.mean);
+  if (!rim || node.half_axes[0].squaredNorm() + node.half_axes[1].squaredNorm() == 0.0) return;
+  for (const auto& axis : node.half_axes) {
+    samples.push_back(node.mean + axis);
+    samples.push_back(node.mean - axis);
+  }
+}
+
+// The samples the alpha shape needs: every node within two cells of an empty cell of the region's
 // grid on its plane (cells of the map's resolution), and deeper inside only those of every other cell
 // in both directions. Those interior samples leave no empty circle wider than about 2.1 cells, so
 // with an alpha of at least 2.5 cells every triangle inside stays in the shape and the union is the
 // region's as before, from a quarter of its interior samples: the Delaunay triangulation of the
-// ground's tens of thousands of samples was most of the polygon stage. Smaller alphas, or regions
-// too large for the grid, keep every sample.
-std::vector<Eigen::Vector2d> hull_samples(std::vector<Eigen::Vector2d> flat, double resolution, double alpha) {
+// ground's tens of thousands of samples was most of the polygon stage. Nodes next to an empty cell
+// also give the ends of their extent. Smaller alphas, or regions too large for the grid, keep every
+// node, each with its extent.
+std::vector<Eigen::Vector2d> hull_samples(const std::vector<FlatNode>& flat, double resolution, double alpha) {
   constexpr int kBand = 2;
   constexpr std::size_t kMaxGridCells = std::size_t{1} << 24;
-  if (alpha < 2.5 * resolution * (1.0 - 1e-9) || flat.size() < 64) return flat;
-  Eigen::Vector2d low = flat.front(), high = flat.front();
-  for (const auto& q : flat) low = low.cwiseMin(q), high = high.cwiseMax(q);
+  std::vector<Eigen::Vector2d> kept;
+  kept.reserve(flat.size() + flat.size() / 2);
+  const auto keep_all = [&] {
+    for (const FlatNode& node : flat) add_samples(node, true, kept);
+    return kept;
+  };
+  if (alpha < 2.5 * resolution * (1.0 - 1e-9) || flat.size() < 64) return keep_all();
+  Eigen::Vector2d low = flat.front().mean, high = low;
+  for (const FlatNode& node : flat) low = low.cwiseMin(node.mean), high = high.cwiseMax(node.mean);
   low.array() -= (kBand + 1) * resolution;
   const auto nx = static_cast<std::size_t>((high.x() - low.x()) / resolution) + kBand + 2;
   const auto ny = static_cast<std::size_t>((high.y() - low.y()) / resolution) + kBand + 2;
-  if (nx * ny > kMaxGridCells) return flat;
+  if (nx * ny > kMaxGridCells) return keep_all();
   const auto cell_of = [&](const Eigen::Vector2d& q) {
     return std::pair<std::size_t, std::size_t>{static_cast<std::size_t>((q.x() - low.x()) / resolution),
                                                static_cast<std::size_t>((q.y() - low.y()) / resolution)};
@@ -87,34 +130,43 @@ std::vector<Eigen::Vector2d> hull_samples(std::vector<Eigen::Vector2d> flat, dou
   // Occupancy, then its summed-area table: the samples in any box of cells in four reads.
   std::vector<std::uint32_t> sums((nx + 1) * (ny + 1), 0);
   const auto at = [&](std::size_t x, std::size_t y) -> std::uint32_t& { return sums[y * (nx + 1) + x]; };
-  for (const auto& q : flat) {
-    const auto [x, y] = cell_of(q);
+  for (const FlatNode& node : flat) {
+    const auto [x, y] = cell_of(node.mean);
     at(x + 1, y + 1) = 1;
   }
   for (std::size_t y = 1; y <= ny; ++y)
     for (std::size_t x = 1; x <= nx; ++x) at(x, y) += at(x - 1, y) + at(x, y - 1) - at(x - 1, y - 1);
+  const auto occupied_within = [&](std::size_t x, std::size_t y, std::size_t band) {
+    return at(x + band + 1, y + band + 1) - at(x - band, y + band + 1) - at(x + band + 1, y - band) + at(x - band, y - band);
+  };
   constexpr std::uint32_t kFull = (2 * kBand + 1) * (2 * kBand + 1);
-  std::vector<Eigen::Vector2d> kept;
-  kept.reserve(flat.size());
-  for (const auto& q : flat) {
-    const auto [x, y] = cell_of(q);  // >= kBand + 1 from the grid's low edge, < n - kBand - 1 from its high one
-    const std::uint32_t occupied = at(x + kBand + 1, y + kBand + 1) - at(x - kBand, y + kBand + 1) -
-                                   at(x + kBand + 1, y - kBand) + at(x - kBand, y - kBand);
-    if (occupied < kFull || (x % 2 == 0 && y % 2 == 0)) kept.push_back(q);
+  for (const FlatNode& node : flat) {
+    const auto [x, y] = cell_of(node.mean);  // >= kBand + 1 from the grid's low edge, < n - kBand - 1 from its high one
+    if (occupied_within(x, y, kBand) == kFull && (x % 2 != 0 || y % 2 != 0)) continue;
+    add_samples(node, occupied_within(x, y, 1) < 9U, kept);
   }
   return kept;
 }
 
 // Step 5: alpha-shape concave hull of the region's points on its plane, then the approximate convex
 // decomposition; both lifted back to 3D.
-void add_polygons(PlanarRegion& region, const std::vector<Eigen::Vector3d>& points, const PlanarRegionConfig& config) {
-  if (static_cast<int>(points.size()) < config.min_hull_points) return;
+void add_polygons(PlanarRegion& region, const std::vector<SurfaceNode>& nodes, const std::vector<std::int32_t>& members,
+                  const PlanarRegionConfig& config) {
+  if (static_cast<int>(members.size()) < config.min_hull_points) return;
   const geometry::PlaneFrame frame = geometry::make_plane_frame(region.normal, region.offset, region.centroid);
-  std::vector<Eigen::Vector2d> flat = geometry::project(frame, points);
+  std::vector<Eigen::Vector2d> means;
+  std::vector<FlatNode> flat;
+  means.reserve(members.size());
+  flat.reserve(members.size());
+  for (const std::int32_t n : members) {
+    const SurfaceNode& node = nodes[static_cast<std::size_t>(n)];
+    means.push_back(frame.to_2d(node.mean));
+    flat.push_back({means.back(), in_plane_extent(node, frame, config.hull_node_extent, config.map.resolution)});
+  }
   geometry::ConcaveHullSettings hull_settings = config.hull;
-  hull_settings.alpha_radius = alpha_for(flat, config);
-  const geometry::ConcaveHullResult hull = geometry::compute_concave_hull(
-      hull_samples(std::move(flat), config.map.resolution, hull_settings.alpha_radius), hull_settings);
+  hull_settings.alpha_radius = alpha_for(means, config);
+  const geometry::ConcaveHullResult hull =
+      geometry::compute_concave_hull(hull_samples(flat, config.map.resolution, hull_settings.alpha_radius), hull_settings);
   if (hull.empty()) return;
   geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(frame, hull.boundary(), config.decomposition);
   region.area = lifted.area;
@@ -158,6 +210,9 @@ void PlanarRegionConfig::validate() const {
     throw InvalidArgument("planar regions: hull_alpha_spacing_factor must be finite and >= 0, got " +
                           std::to_string(hull_alpha_spacing_factor));
   }
+  if (!(hull_node_extent >= 0.0 && hull_node_extent <= 1.0)) {
+    throw InvalidArgument("planar regions: hull_node_extent must be in [0, 1], got " + std::to_string(hull_node_extent));
+  }
 }
 
 PlanarRegionPipeline::PlanarRegionPipeline(const PlanarRegionConfig& config)
@@ -193,8 +248,8 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
   const std::vector<GrownRegion>& grown = grower_.update(nodes);
   timings["segment"] = ms_since(stage);
 
-  // 5. Polygons from the node means: one sample per cell, inside the observed surface, and the same
-  //    whether the cells were filled by this scan or by earlier ones.
+  // 5. Polygons from the node means (and the rim nodes' extents): inside the observed surface, and
+  //    the same whether the cells were filled by this scan or by earlier ones.
   stage = Clock::now();
   common::FlatTable<std::int32_t> region_of_key;  // the cells of the regions that got a polygon
   region_of_key.reset(nodes.size());
@@ -205,10 +260,7 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
     region.offset = grown_region.offset;
     region.centroid = grown_region.centroid;
     region.num_points = grown_region.num_points;
-    std::vector<Eigen::Vector3d> means;
-    means.reserve(grown_region.nodes.size());
-    for (const std::int32_t n : grown_region.nodes) means.push_back(nodes[static_cast<std::size_t>(n)].mean);
-    add_polygons(region, means, config_);
+    add_polygons(region, nodes, grown_region.nodes, config_);
     if (region.boundary.empty()) continue;
     for (const std::int32_t n : grown_region.nodes) (void)region_of_key.try_emplace(common::pack_key(nodes[static_cast<std::size_t>(n)].key), region.id);
     result.document.regions.push_back(std::move(region));

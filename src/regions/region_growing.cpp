@@ -452,6 +452,7 @@ struct LocalSurface {
   double surface_variance = 1.0;
   bool reliable = false;  // enough points, spread in two directions: a plane is defined
   bool sparse = false;    // the close neighbourhood was too thin: grows over the sparse coarse stencil
+  bool flat = false;      // reliable from the close neighbourhood and flat enough to seed: its normal is trusted
 };
 
 // The local surface of point-weighted node means with moments @p m: the normal of least spread,
@@ -526,7 +527,10 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     if (nodes[i].num_points == 0) continue;
     surfaces[i] = within(i, stencils.close_d2);
-    if (surfaces[i].reliable) continue;
+    if (surfaces[i].reliable) {
+      surfaces[i].flat = surfaces[i].surface_variance < config.seed_max_surface_variance;
+      continue;
+    }
     surfaces[i] = within(i, stencils.search_d2);
     surfaces[i].sparse = true;
     if (surfaces[i].reliable) continue;
@@ -542,13 +546,24 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
   return surfaces;
 }
 
+// Cosines of the additive rule's angles: for any reliable node, and for a flat one.
+struct NormalLimits {
+  double min_cos, flat_min_cos;
+  explicit NormalLimits(const RegionGrowingConfig& config)
+      : min_cos(std::cos(config.max_normal_angle_deg * kPi / 180.0)),
+        flat_min_cos(std::cos(std::min(config.flat_node_max_normal_angle_deg, config.max_normal_angle_deg) * kPi / 180.0)) {}
+};
+
 // The additive rule: orthogonal distance of the node's mean to the region plane, then the angle
 // between the node's normal and the plane's. A node with too few points for a trustworthy normal
-// joins on distance alone (its few points still belong to the surface) but does not propagate.
+// joins on distance alone (its few points still belong to the surface) but does not propagate. A
+// flat node's normal is good to a few degrees, so it must agree more closely: the top of a block
+// tilted 15 deg crosses its flat neighbour's plane within max_plane_distance over an 11 cm band,
+// and its nodes' normals pass 20 deg.
 bool passes_additive_rule(const Eigen::Vector3d& mean, const LocalSurface& surface, const Plane& plane, double max_distance,
-                          double min_cos) {
+                          const NormalLimits& limits) {
   if (std::abs(plane.normal.dot(mean) - plane.offset) > max_distance) return false;
-  return !surface.reliable || std::abs(surface.normal.dot(plane.normal)) >= min_cos;
+  return !surface.reliable || std::abs(surface.normal.dot(plane.normal)) >= (surface.flat ? limits.flat_min_cos : limits.min_cos);
 }
 
 // A region while it grows: its nodes, the running sums and the plane the additive rule tests against.
@@ -567,7 +582,7 @@ class Growth {
  public:
   Growth(const std::vector<SurfaceNode>& nodes, const RegionGrowingConfig& config)
       : nodes_(nodes), config_(config), stencils_(config), coarse_(nodes, stencils_.sparse_coarse_reach),
-        neighbours_(keys_of(nodes), stencils_.table_radius), min_cos_(std::cos(config.max_normal_angle_deg * kPi / 180.0)),
+        neighbours_(keys_of(nodes), stencils_.table_radius), normal_limits_(config),
         label_(nodes.size(), -1), hot_(hot_nodes(nodes)), surfaces_(local_surfaces(nodes, hot_, neighbours_, coarse_, stencils_, config)) {}
 
   std::vector<WorkingRegion> regions;
@@ -581,7 +596,7 @@ class Growth {
   [[nodiscard]] bool free(std::int32_t node) const { return label_[static_cast<std::size_t>(node)] < 0; }
   [[nodiscard]] bool accepts(const Plane& plane, std::int32_t node) const {
     return passes_additive_rule(hot_[static_cast<std::size_t>(node)].head<3>(), surfaces_[static_cast<std::size_t>(node)], plane,
-                                config_.max_plane_distance, min_cos_);
+                                config_.max_plane_distance, normal_limits_);
   }
   [[nodiscard]] bool reliable(std::int32_t node) const { return surfaces_[static_cast<std::size_t>(node)].reliable; }
   [[nodiscard]] std::size_t count_reliable(const std::vector<std::int32_t>& members) const {
@@ -749,7 +764,7 @@ class Growth {
   CoarseCells coarse_;
   NeighbourTable neighbours_;
   common::FlatTable<std::int32_t> index_;  // packed key -> node
-  double min_cos_;
+  NormalLimits normal_limits_;
   std::vector<std::int32_t> label_;
   std::vector<Eigen::Vector4d> hot_;  // per node, mean and point count (see hot_nodes)
   std::vector<LocalSurface> surfaces_;
@@ -953,6 +968,8 @@ void RegionGrowingConfig::validate() const {
           "neighbourhood_radius must be between resolution and 5 x resolution, got " + std::to_string(neighbourhood_radius));
   require(max_plane_distance > 0.0, "max_plane_distance must be > 0 m");
   require(max_normal_angle_deg > 0.0 && max_normal_angle_deg < 90.0, "max_normal_angle_deg must be in (0, 90)");
+  require(flat_node_max_normal_angle_deg > 0.0 && flat_node_max_normal_angle_deg < 90.0,
+          "flat_node_max_normal_angle_deg must be in (0, 90), got " + std::to_string(flat_node_max_normal_angle_deg));
   require(seed_max_surface_variance > 0.0 && seed_max_surface_variance <= 1.0 / 3.0,
           "seed_max_surface_variance must be in (0, 1/3]");
   require(min_region_nodes >= 1, "min_region_nodes must be >= 1");

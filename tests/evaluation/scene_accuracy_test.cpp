@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdio>
 #include <iostream>
+#include <numbers>
 
 #include "planemap/evaluation.hpp"
 #include "planemap/filters.hpp"
@@ -64,6 +65,23 @@ TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
     std::cout << "  " << sim.truth.find_face(face.face_id)->object << ": " << face.observed_points << " points, "
               << face.observed_area << " m^2 observed, coverage " << face.coverage << ", " << face.regions << " region(s)\n";
   }
+  const auto label_name = [&](std::int32_t label) -> std::string {
+    if (const GroundTruthFace* face = sim.truth.find_face(label)) return face->object + " face " + std::to_string(label);
+    return label < 0 ? "no face" : "object " + std::to_string(label);
+  };
+  for (const SpanningRegion& span : e.spanning) {
+    std::cout << "  region " << span.region_id << " spans " << label_name(span.largest[0].label) << " ("
+              << span.largest[0].points << " points) and " << label_name(span.largest[1].label) << " ("
+              << span.largest[1].points << ")";
+    const GroundTruthFace* a = sim.truth.find_face(span.largest[0].label);
+    const GroundTruthFace* b = sim.truth.find_face(span.largest[1].label);
+    if (a != nullptr && b != nullptr) {  // coplanar faces (0 deg, 0 m) are told apart only by the gap between them
+      const double cos = a->normal.dot(b->normal);
+      std::cout << ", planes " << std::acos(std::min(1.0, std::abs(cos))) * 180.0 / std::numbers::pi << " deg apart";
+      if (std::abs(cos) > 0.9999) std::cout << ", " << std::abs(a->offset - (cos < 0.0 ? -b->offset : b->offset)) << " m";
+    }
+    std::cout << "\n";
+  }
   EXPECT_GE(e.off_ground_on_true_face, expected.min_on_true_face);
   EXPECT_LE(e.over_nothing, expected.max_over_nothing);
   EXPECT_GE(e.mean_steppable_coverage, expected.min_coverage);
@@ -106,14 +124,14 @@ TEST_P(SceneAccuracy, FlyingPointFilterKeepsGrazedSurfaces) {
 }
 
 INSTANTIATE_TEST_SUITE_P(HeadLidar, SceneAccuracy,
-                         // Measured on 2026-12-14 (session 7, barrel lids in the ground truth, grazed
-                         // surfaces kept by the flying-point filter, alpha widened for sparse regions):
-                         // stairs 1.000 / 0.000 / 0.79 / 0.25 deg, cinder 0.9995 / 0.0002 / 0.92 / 0.90 deg,
-                         // stones 0.992 / 0.0014 / 0.89 / 0.48 deg, mixed 0.83 / 0.0009 / 0.92 / 0.06 deg.
-                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.01, 0.75, 0.4},
-                                           SceneExpectation{SceneKind::kCinder, 0.99, 0.01, 0.88, 1.1},
-                                           SceneExpectation{SceneKind::kStones, 0.99, 0.01, 0.85, 0.6},
-                                           SceneExpectation{SceneKind::kMixed, 0.80, 0.01, 0.88, 0.3}),
+                         // Measured on 2026-12-19 (session 9, the flat-node angle and the rim nodes' extent):
+                         // stairs 1.000 / 0.000 / 0.83 / 0.28 deg, cinder 0.9994 / 0.0003 / 0.93 / 0.44 deg,
+                         // stones 0.992 / 0.0014 / 0.92 / 0.47 deg, mixed 0.9998 / 0.0001 / 0.95 / 0.06 deg.
+                         // Where the target (99 %, 0.5 %, 90 %, 0.5 deg) is met, it is the threshold.
+                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.005, 0.80, 0.4},
+                                           SceneExpectation{SceneKind::kCinder, 0.99, 0.005, 0.90, 0.5},
+                                           SceneExpectation{SceneKind::kStones, 0.99, 0.005, 0.90, 0.5},
+                                           SceneExpectation{SceneKind::kMixed, 0.99, 0.005, 0.92, 0.3}),
                          [](const auto& test_info) { return std::string(to_string(test_info.param.scene)); });
 
 }  // namespace

@@ -65,6 +65,39 @@ TEST(PlanarRegionPipeline, FindsBothSurfacesWithInnerPolygons) {
   }
 }
 
+// A rim node's mean lies inside the surface by half the part of its cell the surface fills; its
+// points' extent reaches the edge. A 0.513 x 0.413 m rectangle whose edges fall inside cells: the
+// polygon with the extent covers more of it, and still stays within the points (5 mm apart, so
+// the extent of a uniform spread reaches half a spacing, 2.5 mm, past the outermost ones).
+TEST(PlanarRegionPipeline, RimNodesExtentBringsThePolygonToTheObservedEdge) {
+  PointCloud cloud;
+  const Eigen::Vector2d low(0.107, 0.093), high(0.62, 0.506);
+  for (double x = low.x() + 0.0025; x < high.x(); x += 0.005)
+    for (double y = low.y() + 0.0025; y < high.y(); y += 0.005) cloud.points.emplace_back(x, y, 0.3);
+  cloud.set_unorganized();
+  cloud.sensor_pose.translation() = Eigen::Vector3d(0.3, 0.3, 1.5);
+  const auto region_with_extent = [&](double extent) {
+    PlanarRegionConfig config;
+    config.hull_node_extent = extent;
+    PlanarRegionPipeline pipeline(config);
+    const PlanarRegionResult result = pipeline.update(cloud);
+    EXPECT_EQ(result.document.regions.size(), 1U) << extent;
+    return result.document.regions.empty() ? PlanarRegion{} : result.document.regions.front();
+  };
+  const PlanarRegion means = region_with_extent(0.0), extent = region_with_extent(1.0);
+  const double true_area = (high - low).prod(), perimeter = 2.0 * (high - low).sum();
+  EXPECT_LE(extent.area, true_area);
+  EXPECT_GT(extent.area - means.area, 0.003 * perimeter) << "the rim strip, a third to half a cell wide";
+  EXPECT_GT(extent.area, true_area - 0.003 * perimeter);
+  for (const auto& polygon : extent.convex_polygons)
+    for (const auto& v : polygon) {
+      EXPECT_GE(v.x(), low.x() - 0.003);
+      EXPECT_LE(v.x(), high.x() + 0.003);
+      EXPECT_GE(v.y(), low.y() - 0.003);
+      EXPECT_LE(v.y(), high.y() + 0.003);
+    }
+}
+
 TEST(PlanarRegionPipeline, LabelsFollowTheInputOrderAndTheRegions) {
   PlanarRegionPipeline pipeline;
   const PointCloud cloud = floor_and_step(2);

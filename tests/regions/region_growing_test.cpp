@@ -158,6 +158,45 @@ TEST(RegionGrowing, ABarrelsMantleIsNoPlaneButATableTopBesideItIs) {
   EXPECT_NEAR(regions[0].offset, 0.4, 0.002);
 }
 
+TEST(RegionGrowing, AFlatTopTakesNoBandOfItsTiltedNeighbour) {
+  // A flat block top and, 2 cm beside it, a top tilted 15 deg about the axis across their common
+  // edge, through the same height at the edge's middle: its nodes within max_plane_distance of the
+  // flat plane form an 11 cm band that touches the flat top, and their normals pass 20 deg. The
+  // tilted top is the noisier, so the flat one seeds and grows first.
+  std::mt19937 rng(8);
+  std::normal_distribution<double> gauss(0.0, 0.004);
+  std::vector<Eigen::Vector3d> points;
+  add_horizontal(points, 0.001, 0.299, 0.001, 0.399, 0.3, 0.001, rng);
+  const double slope = std::tan(15.0 * 3.14159265358979 / 180.0);
+  for (double x = 0.321; x < 0.519; x += 0.005)
+    for (double y = 0.001; y < 0.399; y += 0.005) points.emplace_back(x, y, 0.3 + slope * (y - 0.2) + gauss(rng));
+  const auto nodes = nodes_from_points(points, kSensor);
+  // Nodes in a region of the other top (a region is the flat top's when its normal is within 7.5
+  // deg of vertical), and the number of regions of each kind.
+  struct Crossing {
+    int foreign_nodes = 0, flat_regions = 0, tilted_regions = 0;
+  };
+  const auto crossing = [&](const RegionGrowingConfig& config) {
+    RegionGrower grower(config);
+    Crossing out;
+    for (const auto& region : grower.update(nodes)) {
+      const bool flat = angle_deg(region.normal, Eigen::Vector3d::UnitZ()) < 7.5;
+      ++(flat ? out.flat_regions : out.tilted_regions);
+      out.foreign_nodes += static_cast<int>(std::count_if(region.nodes.begin(), region.nodes.end(), [&](std::int32_t n) {
+        return (nodes[static_cast<std::size_t>(n)].mean.x() > 0.31) == flat;
+      }));
+    }
+    return out;
+  };
+  RegionGrowingConfig loose = test_config();
+  loose.flat_node_max_normal_angle_deg = loose.max_normal_angle_deg;  // the paper's one angle for every node
+  EXPECT_GE(crossing(loose).foreign_nodes, 20) << "with one 20 deg rule a band crosses over (else this tests nothing)";
+  const Crossing strict = crossing(test_config());
+  EXPECT_EQ(strict.flat_regions, 1);
+  EXPECT_EQ(strict.tilted_regions, 1);
+  EXPECT_LE(strict.foreign_nodes, 5);
+}
+
 TEST(RegionGrowing, ScanLinesAcrossAFarTreadJoinButTwoLidsDoNot) {
   // Five 5 cm strips 15 cm apart on one plane: what a far tread looks like between scan lines,
   // beyond every growth stencil. Beside them, two coplanar 20 cm squares 11 cm apart.
@@ -282,6 +321,11 @@ TEST(RegionGrowing, AbsurdParametersAreRejected) {
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config = RegionGrowingConfig{};
   config.max_normal_angle_deg = 95;
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config = RegionGrowingConfig{};
+  config.flat_node_max_normal_angle_deg = 0.0;
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config.flat_node_max_normal_angle_deg = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config = RegionGrowingConfig{};
   config.max_curvature = -1.0;
