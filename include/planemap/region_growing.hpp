@@ -38,6 +38,10 @@ struct RegionGrowingConfig {
                                           ///< defines a plane, surface variance < seed_max_surface_variance) [deg];
                                           ///< at most max_normal_angle_deg applies. Keeps a block top out of its
                                           ///< 15 deg tilted neighbour.
+  double sparse_refit_surface_variance = 0.1;  ///< A sparse node (its plane from 5-12 cm around it) whose plane's
+                                          ///< surface variance exceeds this holds two surfaces (a far tread and its
+                                          ///< riser): its plane is refit from the neighbours within one cell of it,
+                                          ///< up to twice. 1/3 or more: never.
   double seed_max_surface_variance = 0.01;///< Seeds: nodes flatter than this (lambda_min / trace).
   std::uint32_t min_neighbourhood_points = 8;  ///< Points a node's local plane needs (spread in two directions).
                                           ///< A node short of them within neighbourhood_radius tries

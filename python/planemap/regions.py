@@ -134,6 +134,10 @@ class RegionGrowingConfig:
     flat_node_max_normal_angle_deg : float
         ... for a node flat enough to seed (its close neighbourhood defines a plane with surface
         variance below ``seed_max_surface_variance``) [deg]; at most ``max_normal_angle_deg`` applies.
+    sparse_refit_surface_variance : float
+        A sparse node's plane (from 5-12 cm around it) with a surface variance above this holds two
+        surfaces (a far tread and its riser): it is refit from the neighbours within one cell of it,
+        up to twice; 1/3 or more: never.
     seed_max_surface_variance : float
         Seeds are flatter than this (lambda_min / trace).
     min_neighbourhood_points : int
@@ -166,6 +170,7 @@ class RegionGrowingConfig:
     max_plane_distance: float = 0.015
     max_normal_angle_deg: float = 20.0
     flat_node_max_normal_angle_deg: float = 10.0
+    sparse_refit_surface_variance: float = 0.1
     seed_max_surface_variance: float = 0.01
     min_neighbourhood_points: int = 8
     min_reliable_node_fraction: float = 0.5

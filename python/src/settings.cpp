@@ -201,6 +201,7 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("max_plane_distance", g.max_plane_distance);
     s.field("max_normal_angle_deg", g.max_normal_angle_deg);
     s.field("flat_node_max_normal_angle_deg", g.flat_node_max_normal_angle_deg);
+    s.field("sparse_refit_surface_variance", g.sparse_refit_surface_variance);
     s.field("seed_max_surface_variance", g.seed_max_surface_variance);
     s.field("min_neighbourhood_points", g.min_neighbourhood_points);
     s.field("min_reliable_node_fraction", g.min_reliable_node_fraction);

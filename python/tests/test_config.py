@@ -55,6 +55,10 @@ def test_out_of_range_parameter_is_value_error_with_cpp_message():
     with pytest.raises(ValueError, match=r"flat_node_max_normal_angle_deg must be in \(0, 90\)"):
         planemap.RegionPipeline(config)
     config = planemap.RegionConfig()
+    config.growing.sparse_refit_surface_variance = float("nan")
+    with pytest.raises(ValueError, match="sparse_refit_surface_variance must be finite"):
+        planemap.RegionPipeline(config)
+    config = planemap.RegionConfig()
     config.hull_node_extent = 1.5
     with pytest.raises(ValueError, match=r"hull_node_extent must be in \[0, 1\]"):
         planemap.RegionPipeline(config)

@@ -88,6 +88,8 @@ void visit(Visitor& v, GrowingSection& s) {
   v.field("max_normal_angle_deg", s.c.max_normal_angle_deg, "additive rule: node to region normal [deg]");
   v.field("flat_node_max_normal_angle_deg", s.c.flat_node_max_normal_angle_deg,
           "... for a node flat enough to seed [deg] (at most max_normal_angle_deg applies)");
+  v.field("sparse_refit_surface_variance", s.c.sparse_refit_surface_variance,
+          "a sparse node's plane above this surface variance is refit from the neighbours within a cell of it (1/3: never)");
   v.field("seed_max_surface_variance", s.c.seed_max_surface_variance, "seeds are flatter than this (lambda_min / trace)");
   v.field("min_neighbourhood_points", s.c.min_neighbourhood_points, "points within search_radius a node needs to seed or propagate");
   v.field("min_reliable_node_fraction", s.c.min_reliable_node_fraction, "regions mostly of sparse nodes are clutter");

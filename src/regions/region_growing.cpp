@@ -521,6 +521,23 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
     });
     return local_surface(m, nodes[i].normal, config, solver);
   };
+  // A sparse node's wide plane with a high surface variance holds two surfaces (beside a far tread,
+  // its riser or the nosing: such planes lean ~38 deg): refit it from the neighbours within a cell of
+  // that plane through the node, at most twice while it stays that poor.
+  const auto refit_poor_plane = [&](std::size_t i) {
+    for (int pass = 0; pass < 2 && surfaces[i].reliable && surfaces[i].surface_variance > config.sparse_refit_surface_variance; ++pass) {
+      const Eigen::Vector3d centre = hot[i].head<3>(), normal = surfaces[i].normal;
+      Moments m;
+      coarse.for_each_node(static_cast<std::int32_t>(i), [&](std::int32_t j) {
+        const Eigen::Vector4d& node = hot[static_cast<std::size_t>(j)];
+        if (std::abs(normal.dot(node.head<3>() - centre)) <= config.resolution) m.add(node.head<3>() - centre, node.w());
+      });
+      const LocalSurface refit = local_surface(m, normal, config, solver);
+      if (!refit.reliable) return;
+      surfaces[i] = refit;
+      surfaces[i].sparse = true;
+    }
+  };
   // The wide surface is the same for every node of a coarse cell (up to orientation): once per cell.
   std::vector<LocalSurface> wide(coarse.num_cells());
   std::vector<char> wide_done(coarse.num_cells(), 0);
@@ -533,7 +550,10 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
     }
     surfaces[i] = within(i, stencils.search_d2);
     surfaces[i].sparse = true;
-    if (surfaces[i].reliable) continue;
+    if (surfaces[i].reliable) {
+      refit_poor_plane(i);
+      continue;
+    }
     const auto c = static_cast<std::size_t>(coarse.cell(static_cast<std::int32_t>(i)));
     if (!wide_done[c]) {
       wide[c] = local_surface(coarse.moments_around(static_cast<std::int32_t>(i)), Eigen::Vector3d::Zero(), config, solver);
@@ -542,6 +562,7 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
     surfaces[i] = wide[c];
     if (surfaces[i].normal.dot(nodes[i].normal) < 0.0) surfaces[i].normal = -surfaces[i].normal;
     surfaces[i].sparse = true;
+    if (surfaces[i].reliable) refit_poor_plane(i);
   }
   return surfaces;
 }
@@ -970,6 +991,8 @@ void RegionGrowingConfig::validate() const {
   require(max_normal_angle_deg > 0.0 && max_normal_angle_deg < 90.0, "max_normal_angle_deg must be in (0, 90)");
   require(flat_node_max_normal_angle_deg > 0.0 && flat_node_max_normal_angle_deg < 90.0,
           "flat_node_max_normal_angle_deg must be in (0, 90), got " + std::to_string(flat_node_max_normal_angle_deg));
+  require(sparse_refit_surface_variance >= 0.0 && std::isfinite(sparse_refit_surface_variance),
+          "sparse_refit_surface_variance must be finite and >= 0 (1/3 or more: no refit), got " + std::to_string(sparse_refit_surface_variance));
   require(seed_max_surface_variance > 0.0 && seed_max_surface_variance <= 1.0 / 3.0,
           "seed_max_surface_variance must be in (0, 1/3]");
   require(min_region_nodes >= 1, "min_region_nodes must be >= 1");

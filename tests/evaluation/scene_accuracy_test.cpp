@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <numbers>
+#include <string>
 
 #include "planemap/evaluation.hpp"
 #include "planemap/filters.hpp"
@@ -36,26 +37,43 @@ BoxFilterConfig terrain_box(const GroundTruth& truth) {
   return box;
 }
 
-TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
-  const SceneExpectation expected = GetParam();
+// The test's sweeps of @p scene through the pipeline with @p config (its box set to the terrain's),
+// scored.
+struct SceneRun {
+  Simulation sim;
+  RegionEvaluation evaluation;
+};
+SceneRun run_scene(SceneKind scene, PlanarRegionConfig config = {}) {
   SimulationConfig simulation;
-  simulation.scene = expected.scene;
+  simulation.scene = scene;
   simulation.range_noise_sigma = 0.01;
   simulation.num_scans = 4;
-  const Simulation sim = simulate(simulation);
-  PlanarRegionConfig config;
+  SceneRun out{simulate(simulation), {}};
   config.use_box_filter = true;
-  config.box = terrain_box(sim.truth);
+  config.box = terrain_box(out.sim.truth);
   PlanarRegionPipeline pipeline(config);
   std::vector<PointCloud> clouds;
-  for (const auto& scan : sim.scans) clouds.push_back(scan.cloud);
+  for (const auto& scan : out.sim.scans) clouds.push_back(scan.cloud);
   const PlanarRegionSequenceResult run = update_sequence(pipeline, clouds);
-  const PlanarRegionResult& result = run.last;
-  const std::vector<std::int32_t>& labels = run.labels;
   RegionEvaluationSettings settings;
   settings.sample_spacing = 0.02;  // 4 samples per 2 cm node: plenty for area fractions
   settings.observed_region = Eigen::AlignedBox3d(config.box.min_corner, config.box.max_corner);  // what the pipeline saw
-  const RegionEvaluation e = evaluate_regions(result.document, clouds, labels, sim.truth, settings);
+  out.evaluation = evaluate_regions(run.last.document, clouds, run.labels, out.sim.truth, settings);
+  return out;
+}
+
+double coverage_of(const SceneRun& run, const std::string& face_name) {
+  for (const FaceScore& face : run.evaluation.faces)
+    if (run.sim.truth.find_face(face.face_id)->object == face_name) return face.coverage;
+  ADD_FAILURE() << face_name << " was not scored";
+  return 0.0;
+}
+
+TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
+  const SceneExpectation expected = GetParam();
+  const SceneRun run = run_scene(expected.scene);
+  const Simulation& sim = run.sim;
+  const RegionEvaluation& e = run.evaluation;
   std::cout << to_string(expected.scene) << ": " << e.num_regions << " regions, off-ground on true face "
             << e.off_ground_on_true_face << ", over nothing " << e.over_nothing << ", steppable coverage "
             << e.mean_steppable_coverage << " over " << e.scored_steppable_faces << " faces, median normal error "
@@ -123,12 +141,27 @@ TEST_P(SceneAccuracy, FlyingPointFilterKeepsGrazedSurfaces) {
   EXPECT_LE(with_runs[2], paper[2] / 2);       // ... and at least half the surface points it took
 }
 
+// Stair 5's tread, 2.4 m away, is crossed by scan lines 5-10 cm apart: its nodes take their planes
+// from 8-12 cm around them, which near the landing's riser behind it and its own nosing also hold
+// those and lean ~38 deg. Refitting such a plane from the neighbours within a cell of it lets the
+// tread grow whole (measured 48 % without, 83 % with).
+TEST(SceneAccuracyStairs, AFarTreadBesideItsRiserGrowsWhenPoorPlanesAreRefit) {
+  PlanarRegionConfig no_refit;
+  no_refit.growing.sparse_refit_surface_variance = 1.0 / 3.0;
+  const double without = coverage_of(run_scene(SceneKind::kStairs, no_refit), "stair 5 tread");
+  const double with = coverage_of(run_scene(SceneKind::kStairs), "stair 5 tread");
+  std::cout << "[ measure  ] stair 5 tread coverage: " << without << " without the refit, " << with << " with it\n";
+  EXPECT_LT(without, 0.6) << "else this tests nothing";
+  EXPECT_GT(with, 0.75);
+}
+
 INSTANTIATE_TEST_SUITE_P(HeadLidar, SceneAccuracy,
-                         // Measured on 2026-12-19 (session 9, the flat-node angle and the rim nodes' extent):
-                         // stairs 1.000 / 0.000 / 0.83 / 0.28 deg, cinder 0.9994 / 0.0003 / 0.93 / 0.44 deg,
-                         // stones 0.992 / 0.0014 / 0.92 / 0.47 deg, mixed 0.9998 / 0.0001 / 0.95 / 0.06 deg.
+                         // Measured on 2026-12-19 (session 9: the flat-node angle, the rim nodes' extent, the
+                         // refit of poor sparse planes): stairs 1.000 / 0.000 / 0.89 / 0.36 deg, cinder
+                         // 0.9997 / 0.0002 / 0.93 / 0.44 deg, stones 0.993 / 0.0012 / 0.92 / 0.48 deg, mixed
+                         // 0.9998 / 0.0001 / 0.95 / 0.06 deg.
                          // Where the target (99 %, 0.5 %, 90 %, 0.5 deg) is met, it is the threshold.
-                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.005, 0.80, 0.4},
+                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.005, 0.85, 0.5},
                                            SceneExpectation{SceneKind::kCinder, 0.99, 0.005, 0.90, 0.5},
                                            SceneExpectation{SceneKind::kStones, 0.99, 0.005, 0.90, 0.5},
                                            SceneExpectation{SceneKind::kMixed, 0.99, 0.005, 0.92, 0.3}),

@@ -328,6 +328,9 @@ TEST(RegionGrowing, AbsurdParametersAreRejected) {
   config.flat_node_max_normal_angle_deg = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config = RegionGrowingConfig{};
+  config.sparse_refit_surface_variance = -0.1;
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config = RegionGrowingConfig{};
   config.max_curvature = -1.0;
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config.max_curvature = std::numeric_limits<double>::quiet_NaN();
