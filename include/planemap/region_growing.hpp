@@ -62,6 +62,11 @@ struct RegionGrowingConfig {
                                           ///< merge_max_distance) join when one is a strip (scan_line_max_width_std)
                                           ///< and their nodes lie in the same or neighbouring cells of a grid this
                                           ///< size [m] (>= resolution, <= 2): the scan lines across a far tread. 0: no joining.
+  double line_node_attach_distance = 0.1; ///< After merging, a free node on a lone scan line (no plane of its own)
+                                          ///< joins the region whose plane it lies on with nodes in the same or a
+                                          ///< neighbouring cell of a grid of this size [m], when two of its neighbours
+                                          ///< lie on it too; it shapes polygons and labels, not the plane
+                                          ///< (>= resolution, <= 2). 0: none.
   double scan_line_max_width_std = 0.05;  ///< A strip: std of its node means across it at most this [m].
   double merge_max_angle_deg = 5.0;       ///< MergeRegions: normals closer than this ...
   double merge_max_distance = 0.02;       ///< ... centroids within this of each other's plane [m] ...

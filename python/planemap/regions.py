@@ -158,6 +158,11 @@ class RegionGrowingConfig:
         of a grid this size [m] join before the thresholds (scan lines across a far tread); 0: off.
     scan_line_max_width_std : float
         A strip: std of its node means across it at most this [m].
+    line_node_attach_distance : float
+        After merging, a free node on a lone scan line (no plane of its own) joins the region whose
+        plane it lies on with nodes in the same or a neighbouring cell of a grid this size [m], when
+        two of its neighbours lie on that plane too; it shapes polygons and labels, not the plane.
+        0: off.
     merge_max_angle_deg, merge_max_distance : float
         Touching regions with normals closer than this [deg] and centroids this close to each
         other's plane [m] merge.
@@ -180,6 +185,7 @@ class RegionGrowingConfig:
     max_curvature: float = 1.5
     scan_line_join_distance: float = 0.2
     scan_line_max_width_std: float = 0.05
+    line_node_attach_distance: float = 0.1
     merge_max_angle_deg: float = 5.0
     merge_max_distance: float = 0.02
     refit_interval: int = 32

@@ -211,6 +211,7 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("max_curvature", g.max_curvature);
     s.field("scan_line_join_distance", g.scan_line_join_distance);
     s.field("scan_line_max_width_std", g.scan_line_max_width_std);
+    s.field("line_node_attach_distance", g.line_node_attach_distance);
     s.field("merge_max_angle_deg", g.merge_max_angle_deg);
     s.field("merge_max_distance", g.merge_max_distance);
     s.field("refit_interval", g.refit_interval);

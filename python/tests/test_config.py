@@ -59,6 +59,10 @@ def test_out_of_range_parameter_is_value_error_with_cpp_message():
     with pytest.raises(ValueError, match="sparse_refit_surface_variance must be finite"):
         planemap.RegionPipeline(config)
     config = planemap.RegionConfig()
+    config.growing.line_node_attach_distance = 3.0
+    with pytest.raises(ValueError, match="line_node_attach_distance must be 0"):
+        planemap.RegionPipeline(config)
+    config = planemap.RegionConfig()
     config.hull_node_extent = 1.5
     with pytest.raises(ValueError, match=r"hull_node_extent must be in \[0, 1\]"):
         planemap.RegionPipeline(config)

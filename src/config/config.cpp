@@ -99,6 +99,8 @@ void visit(Visitor& v, GrowingSection& s) {
   v.field("max_curvature", s.c.max_curvature, "regions bending more than this are dropped [1/m]; 0: no test");
   v.field("scan_line_join_distance", s.c.scan_line_join_distance, "coplanar regions, one a strip, this close join [m]; 0: off");
   v.field("scan_line_max_width_std", s.c.scan_line_max_width_std, "a strip: std of its node means across it at most this [m]");
+  v.field("line_node_attach_distance", s.c.line_node_attach_distance,
+          "nodes on a lone scan line join the coplanar region this close (grid cells) [m]; 0: off");
   v.field("merge_max_angle_deg", s.c.merge_max_angle_deg, "touching regions closer than this merge [deg]");
   v.field("merge_max_distance", s.c.merge_max_distance, "... if each centroid is this close to the other plane [m]");
 }

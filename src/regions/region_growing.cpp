@@ -614,6 +614,24 @@ class Growth {
     regions[static_cast<std::size_t>(region)].sums.add(nodes_[static_cast<std::size_t>(node)]);
   }
 
+  /// Makes @p node a member of @p region that shapes its polygons and labels but not its plane (no
+  /// sums), and is not kept for the next update.
+  void attach(int region, std::int32_t node) {
+    if (attached_.empty()) attached_.assign(label_.size(), 0);
+    attached_[static_cast<std::size_t>(node)] = 1;
+    label_[static_cast<std::size_t>(node)] = region;
+    regions[static_cast<std::size_t>(region)].nodes.push_back(node);
+  }
+  [[nodiscard]] bool attached(std::int32_t node) const { return !attached_.empty() && attached_[static_cast<std::size_t>(node)] != 0; }
+  /// Neighbours of @p node within the search radius whose means lie within max_plane_distance of @p plane.
+  [[nodiscard]] int neighbours_on(const Plane& plane, std::int32_t node) const {
+    int on = 0;
+    neighbours_.for_each(static_cast<std::size_t>(node), stencils_.search_d2, [&](std::int32_t j) {
+      on += std::abs(plane.normal.dot(hot_[static_cast<std::size_t>(j)].head<3>()) - plane.offset) <= config_.max_plane_distance ? 1 : 0;
+    });
+    return on;
+  }
+  [[nodiscard]] bool has_points(std::int32_t node) const { return hot_[static_cast<std::size_t>(node)].w() > 0.0; }
   [[nodiscard]] bool free(std::int32_t node) const { return label_[static_cast<std::size_t>(node)] < 0; }
   [[nodiscard]] bool accepts(const Plane& plane, std::int32_t node) const {
     return passes_additive_rule(hot_[static_cast<std::size_t>(node)].head<3>(), surfaces_[static_cast<std::size_t>(node)], plane,
@@ -725,6 +743,7 @@ class Growth {
     const WorkingRegion& r = regions[static_cast<std::size_t>(region)];
     PlaneSums interior;
     for (const std::int32_t node : r.nodes) {
+      if (attached(node)) continue;  // no say in the plane
       int members = 0;
       neighbours_.for_each(static_cast<std::size_t>(node), stencils_.adjacent_d2,
                            [&](std::int32_t j) { members += label_[static_cast<std::size_t>(j)] == region ? 1 : 0; });
@@ -791,6 +810,7 @@ class Growth {
   std::vector<LocalSurface> surfaces_;
   std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
   std::vector<std::pair<int, int>> contacts_;
+  std::vector<char> attached_;  // per node, joined by attach_line_nodes (empty until one is)
 };
 
 // The paper's incremental update: nodes of an existing region that still pass its additive rule
@@ -945,6 +965,53 @@ void join_scan_lines(Growth& growth, const RegionGrowingConfig& config) {
   }
 }
 
+// After MergeRegions: a scan line across a far surface that no other line comes within the coarse
+// reach of (the landing's lines lie 17-20 cm apart) has nodes on a line only, with no plane of their
+// own: they never seed, grow or join. Each such free node joins the region whose plane it lies on
+// (within max_plane_distance; the closest plane) among those with nodes in the same or neighbouring
+// cells of a grid of line_node_attach_distance, when at least two of its neighbours within the search
+// radius lie on that plane too (a run of a scan line, not a mixed return on its own beside an edge).
+// It shapes the region's polygons and labels, not its plane, and is not kept for the next update.
+void attach_line_nodes(Growth& growth, const RegionGrowingConfig& config) {
+  constexpr int kMinNeighboursOnPlane = 2;
+  const double cell_size = config.line_node_attach_distance;
+  if (cell_size <= 0.0) return;
+  const auto cell_of = [&](std::int32_t node) { return pack_key((growth.mean(node) / cell_size).array().floor().cast<int>().matrix()); };
+  std::vector<std::pair<std::uint64_t, int>> cells;  // (cell, region), sorted, distinct
+  std::vector<Plane> planes(growth.regions.size(), Plane{Eigen::Vector3d::UnitZ(), 0.0});
+  for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
+    const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
+    if (region.nodes.empty()) continue;
+    const PlaneFit fit = fit_plane(region.sums);
+    planes[static_cast<std::size_t>(r)] = {fit.normal, fit.offset};
+    for (const std::int32_t node : region.nodes) cells.emplace_back(cell_of(node), r);
+  }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  common::FlatTable<std::int32_t> first_of_cell;
+  first_of_cell.reset(cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) (void)first_of_cell.try_emplace(cells[k].first, static_cast<std::int32_t>(k));
+  const auto num_nodes = static_cast<std::int32_t>(growth.labels().size());
+  for (std::int32_t node = 0; node < num_nodes; ++node) {
+    if (!growth.free(node) || growth.reliable(node) || !growth.has_points(node)) continue;
+    const Eigen::Vector3i cell = common::unpack_key(cell_of(node));
+    int best = -1;
+    double best_distance = config.max_plane_distance;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::uint64_t other = pack_key(cell + Eigen::Vector3i(dx, dy, dz));
+          const std::int32_t* first = first_of_cell.find(other);
+          for (std::size_t k = first == nullptr ? cells.size() : static_cast<std::size_t>(*first); k < cells.size() && cells[k].first == other; ++k) {
+            const Plane& plane = planes[static_cast<std::size_t>(cells[k].second)];
+            const double distance = std::abs(plane.normal.dot(growth.mean(node)) - plane.offset);
+            if (distance <= best_distance) best_distance = distance, best = cells[k].second;
+          }
+        }
+    if (best >= 0 && growth.neighbours_on(planes[static_cast<std::size_t>(best)], node) >= kMinNeighboursOnPlane) growth.attach(best, node);
+  }
+}
+
 // Line 13: MergeRegions: touching regions with close normals whose centroids lie on each other's
 // plane become one; the older id survives. Contacts were recorded while growing, so no second
 // neighbour search is needed.
@@ -1004,6 +1071,8 @@ void RegionGrowingConfig::validate() const {
   require(refit_interval >= 1, "refit_interval must be >= 1");
   require(scan_line_join_distance == 0.0 || (scan_line_join_distance >= resolution && scan_line_join_distance <= 2.0),
           "scan_line_join_distance must be 0 (no joining) or in [resolution, 2] m, got " + std::to_string(scan_line_join_distance));
+  require(line_node_attach_distance == 0.0 || (line_node_attach_distance >= resolution && line_node_attach_distance <= 2.0),
+          "line_node_attach_distance must be 0 (no attaching) or in [resolution, 2] m, got " + std::to_string(line_node_attach_distance));
   require(scan_line_max_width_std > 0.0 && std::isfinite(scan_line_max_width_std),
           "scan_line_max_width_std must be finite and > 0 m, got " + std::to_string(scan_line_max_width_std));
   require(max_curvature >= 0.0 && std::isfinite(max_curvature), "max_curvature must be finite and >= 0 (0: no test), got " + std::to_string(max_curvature));
@@ -1019,6 +1088,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
   join_scan_lines(growth, config_);
   apply_thresholds(growth, config_);
   merge_regions(growth, config_);
+  attach_line_nodes(growth, config_);
   // Survivors keep their ids; new regions are numbered in the order they were seeded.
   regions_.clear();
   region_keys_.clear();
@@ -1045,7 +1115,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
     keys.reserve(region.nodes.size());
     for (const std::int32_t node : region.nodes) {
       node_labels_[static_cast<std::size_t>(node)] = region.id;
-      keys.push_back(nodes[static_cast<std::size_t>(node)].key);
+      if (!growth.attached(node)) keys.push_back(nodes[static_cast<std::size_t>(node)].key);
     }
     region_keys_.push_back(std::move(keys));
   }

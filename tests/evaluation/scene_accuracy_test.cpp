@@ -157,14 +157,14 @@ TEST(SceneAccuracyStairs, AFarTreadBesideItsRiserGrowsWhenPoorPlanesAreRefit) {
 
 INSTANTIATE_TEST_SUITE_P(HeadLidar, SceneAccuracy,
                          // Measured on 2026-12-19 (session 9: the flat-node angle, the rim nodes' extent, the
-                         // refit of poor sparse planes): stairs 1.000 / 0.000 / 0.89 / 0.36 deg, cinder
-                         // 0.9997 / 0.0002 / 0.93 / 0.44 deg, stones 0.993 / 0.0012 / 0.92 / 0.48 deg, mixed
-                         // 0.9998 / 0.0001 / 0.95 / 0.06 deg.
-                         // Where the target (99 %, 0.5 %, 90 %, 0.5 deg) is met, it is the threshold.
-                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.005, 0.85, 0.5},
+                         // refit of poor sparse planes, lone scan lines attached): stairs 1.000 / 0.000 / 0.906 /
+                         // 0.36 deg, cinder 0.9997 / 0.0002 / 0.93 / 0.44 deg, stones 0.993 / 0.0012 / 0.92 /
+                         // 0.48 deg, mixed 0.9998 / 0.0001 / 0.95 / 0.06 deg: the targets (99 %, 0.5 %,
+                         // 90 %, 0.5 deg) are met on every scene and are the thresholds.
+                         ::testing::Values(SceneExpectation{SceneKind::kStairs, 0.99, 0.005, 0.90, 0.5},
                                            SceneExpectation{SceneKind::kCinder, 0.99, 0.005, 0.90, 0.5},
                                            SceneExpectation{SceneKind::kStones, 0.99, 0.005, 0.90, 0.5},
-                                           SceneExpectation{SceneKind::kMixed, 0.99, 0.005, 0.92, 0.3}),
+                                           SceneExpectation{SceneKind::kMixed, 0.99, 0.005, 0.90, 0.5}),
                          [](const auto& test_info) { return std::string(to_string(test_info.param.scene)); });
 
 }  // namespace

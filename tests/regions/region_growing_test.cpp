@@ -228,6 +228,42 @@ TEST(RegionGrowing, ScanLinesAcrossAFarTreadJoinButTwoLidsDoNot) {
   }
 }
 
+TEST(RegionGrowing, ALoneScanLineBesideARegionJoinsItButAStrayPointDoesNot) {
+  // A dense 30 x 30 cm top, a lone scan line on its plane 13 cm beyond one edge (beyond every growth
+  // stencil: its nodes have no plane of their own) and a single stray point on the plane 13 cm
+  // beyond the opposite edge.
+  std::mt19937 rng(10);
+  std::vector<Eigen::Vector3d> points;
+  add_horizontal(points, 0.011, 0.309, 0.011, 0.309, 0.31, 0.001, rng);
+  for (double y = 0.015; y < 0.3; y += 0.01) points.emplace_back(0.43, y, 0.31);
+  points.emplace_back(-0.12, 0.15, 0.31);
+  const auto nodes = nodes_from_points(points, kSensor);
+  const auto count_in = [&](const GrownRegion& region, auto&& where) {
+    return std::count_if(region.nodes.begin(), region.nodes.end(), [&](std::int32_t n) { return where(nodes[static_cast<std::size_t>(n)].mean); });
+  };
+  const auto on_line = [](const Eigen::Vector3d& m) { return m.x() > 0.42; };
+  const auto stray = [](const Eigen::Vector3d& m) { return m.x() < 0.0; };
+  const long line_nodes = std::count_if(nodes.begin(), nodes.end(), [&](const SurfaceNode& n) { return on_line(n.mean); });
+
+  RegionGrowingConfig off = test_config();
+  off.line_node_attach_distance = 0.0;
+  RegionGrower without(off);
+  const auto& alone = without.update(nodes);
+  ASSERT_EQ(alone.size(), 1U);
+  EXPECT_EQ(count_in(alone[0], on_line), 0) << "without attaching the line stays out (else this tests nothing)";
+
+  RegionGrower with(test_config());
+  for (int update = 0; update < 2; ++update) {  // the same on the next update: attached nodes are not kept
+    const auto& regions = with.update(nodes);
+    ASSERT_EQ(regions.size(), 1U);
+    EXPECT_EQ(count_in(regions[0], on_line), line_nodes) << update;
+    EXPECT_EQ(count_in(regions[0], stray), 0) << update;
+    EXPECT_EQ(regions[0].nodes.size(), alone[0].nodes.size() + static_cast<std::size_t>(line_nodes)) << update;
+    EXPECT_LT(angle_deg(regions[0].normal, alone[0].normal), 1e-9) << "the line has no say in the plane";
+    EXPECT_EQ(regions[0].num_points, alone[0].num_points);
+  }
+}
+
 TEST(RegionGrowing, SmallPatchesAndNoiseMakeNoRegion) {
   std::mt19937 rng(3);
   std::vector<Eigen::Vector3d> points;
@@ -339,6 +375,11 @@ TEST(RegionGrowing, AbsurdParametersAreRejected) {
   config.scan_line_join_distance = -0.1;
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config.scan_line_join_distance = 1e-6;  // finer than a cell
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config = RegionGrowingConfig{};
+  config.line_node_attach_distance = 0.001;  // finer than a cell
+  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  config.line_node_attach_distance = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(RegionGrower{config}, InvalidArgument);
   config = RegionGrowingConfig{};
   config.scan_line_max_width_std = 0.0;
