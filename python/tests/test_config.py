@@ -42,29 +42,23 @@ def test_out_of_range_parameter_is_value_error_with_cpp_message():
         planemap.RegionPipeline(config)
     with pytest.raises(ValueError, match="resolution"):
         config.validate()
+
+
+@pytest.mark.parametrize(
+    "section, name, value, message",
+    [
+        ("growing", "max_curvature", -1.0, "max_curvature must be finite and >= 0"),
+        ("growing", "scan_line_join_distance", 5.0, "scan_line_join_distance must be 0"),
+        ("growing", "flat_node_max_normal_angle_deg", 90.0, r"flat_node_max_normal_angle_deg must be in \(0, 90\)"),
+        ("growing", "sparse_refit_surface_variance", float("nan"), "sparse_refit_surface_variance must be finite"),
+        ("growing", "line_node_attach_distance", 3.0, "line_node_attach_distance must be 0"),
+        (None, "hull_node_extent", 1.5, r"hull_node_extent must be in \[0, 1\]"),
+    ],
+)
+def test_region_growing_and_hull_limits_are_value_errors(section, name, value, message):
     config = planemap.RegionConfig()
-    config.growing.max_curvature = -1.0
-    with pytest.raises(ValueError, match="max_curvature must be finite and >= 0"):
-        planemap.RegionPipeline(config)
-    config = planemap.RegionConfig()
-    config.growing.scan_line_join_distance = 5.0
-    with pytest.raises(ValueError, match="scan_line_join_distance must be 0"):
-        planemap.RegionPipeline(config)
-    config = planemap.RegionConfig()
-    config.growing.flat_node_max_normal_angle_deg = 90.0
-    with pytest.raises(ValueError, match=r"flat_node_max_normal_angle_deg must be in \(0, 90\)"):
-        planemap.RegionPipeline(config)
-    config = planemap.RegionConfig()
-    config.growing.sparse_refit_surface_variance = float("nan")
-    with pytest.raises(ValueError, match="sparse_refit_surface_variance must be finite"):
-        planemap.RegionPipeline(config)
-    config = planemap.RegionConfig()
-    config.growing.line_node_attach_distance = 3.0
-    with pytest.raises(ValueError, match="line_node_attach_distance must be 0"):
-        planemap.RegionPipeline(config)
-    config = planemap.RegionConfig()
-    config.hull_node_extent = 1.5
-    with pytest.raises(ValueError, match=r"hull_node_extent must be in \[0, 1\]"):
+    setattr(getattr(config, section) if section else config, name, value)
+    with pytest.raises(ValueError, match=message):
         planemap.RegionPipeline(config)
 
 
