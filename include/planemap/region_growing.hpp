@@ -84,8 +84,10 @@ struct GrownRegion {
   double offset = 0.0;                                ///< normal . x = offset.
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   Eigen::Vector3d std_devs = Eigen::Vector3d::Zero(); ///< Along the principal axes, largest first [m].
-  std::int64_t num_points = 0;
-  std::vector<std::int32_t> nodes;                    ///< Indices into the node list of the last update.
+  std::int64_t num_points = 0;                        ///< Points of the nodes the plane was fitted to.
+  /// Indices into the node list of the last update, sorted; also the nodes of lone scan lines
+  /// attached after merging (line_node_attach_distance), which have no say in the plane.
+  std::vector<std::int32_t> nodes;
 };
 
 /// Region growing with memory (the paper's incremental update). Not thread-safe; one per map.

@@ -114,7 +114,7 @@ std::vector<Eigen::Vector2d> hull_samples(const std::vector<FlatNode>& flat, dou
   kept.reserve(flat.size() + flat.size() / 2);
   const auto keep_all = [&] {
     for (const FlatNode& node : flat) add_samples(node, true, kept);
-    return kept;
+    return std::move(kept);
   };
   if (alpha < 2.5 * resolution * (1.0 - 1e-9) || flat.size() < 64) return keep_all();
   Eigen::Vector2d low = flat.front().mean, high = low;
