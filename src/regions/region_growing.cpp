@@ -875,14 +875,45 @@ void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
 
 // The regions that may join (>= 8 nodes: fewer is noise), their planes and the cells of a grid of
 // @p cell_size that their nodes occupy, each (cell, region) once.
+// Which owners (regions, candidates) have nodes in the cells of a grid: entries (packed cell, owner),
+// sorted and distinct, and each cell's first entry, so that the owners in a cell and the 26 around
+// it are found with 27 probes.
+class GridCells {
+ public:
+  explicit GridCells(std::vector<std::pair<std::uint64_t, int>> entries) : entries_(std::move(entries)) {
+    std::sort(entries_.begin(), entries_.end());
+    entries_.erase(std::unique(entries_.begin(), entries_.end()), entries_.end());
+    first_of_cell_.reset(entries_.size());
+    for (std::size_t k = 0; k < entries_.size(); ++k) (void)first_of_cell_.try_emplace(entries_[k].first, static_cast<std::int32_t>(k));
+  }
+  [[nodiscard]] const std::vector<std::pair<std::uint64_t, int>>& entries() const noexcept { return entries_; }
+  /// Calls @p visit(owner) for each entry in @p cell and the 26 cells around it.
+  template <class Visit>
+  void for_each_around(const Eigen::Vector3i& cell, Visit&& visit) const {
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::uint64_t other = pack_key(cell + Eigen::Vector3i(dx, dy, dz));
+          const std::int32_t* first = first_of_cell_.find(other);
+          if (first == nullptr) continue;
+          for (auto k = static_cast<std::size_t>(*first); k < entries_.size() && entries_[k].first == other; ++k) visit(entries_[k].second);
+        }
+  }
+
+ private:
+  std::vector<std::pair<std::uint64_t, int>> entries_;
+  common::FlatTable<std::int32_t> first_of_cell_;  // cell -> its first entry
+};
+
 struct JoinCandidates {
   std::vector<int> regions;
   std::vector<PlaneFit> fits;
-  std::vector<std::pair<std::uint64_t, int>> cells;  // (packed cell, index into regions), sorted
+  std::optional<GridCells> cells;  // owners: indices into regions
 };
 JoinCandidates join_candidates(const Growth& growth, double cell_size) {
   constexpr std::size_t kMinStripNodes = 8;
   JoinCandidates out;
+  std::vector<std::pair<std::uint64_t, int>> entries;
   common::FlatTable<int> last_listed;  // cell -> the last candidate that listed it
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
@@ -898,29 +929,20 @@ JoinCandidates join_candidates(const Growth& growth, double cell_size) {
       const auto [listed, inserted] = last_listed.try_emplace(cell, index);
       if (!inserted && *listed == index) continue;
       *listed = index;
-      out.cells.emplace_back(cell, index);
+      entries.emplace_back(cell, index);
     }
   }
-  std::sort(out.cells.begin(), out.cells.end());
+  out.cells.emplace(std::move(entries));
   return out;
 }
 
 // Pairs (a < b) of candidates with cells in the same or neighbouring grid cells, distinct.
-std::vector<std::pair<int, int>> neighbouring_pairs(const std::vector<std::pair<std::uint64_t, int>>& cells) {
-  common::FlatTable<std::int32_t> first_of_cell;  // cell -> its first entry in the sorted list
-  first_of_cell.reset(cells.size());
-  for (std::size_t k = 0; k < cells.size(); ++k) (void)first_of_cell.try_emplace(cells[k].first, static_cast<std::int32_t>(k));
+std::vector<std::pair<int, int>> neighbouring_pairs(const GridCells& cells) {
   std::vector<std::pair<int, int>> pairs;
-  for (const auto& [packed, a] : cells) {
-    const Eigen::Vector3i cell = common::unpack_key(packed);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::uint64_t other = pack_key(cell + Eigen::Vector3i(dx, dy, dz));
-          const std::int32_t* first = first_of_cell.find(other);
-          for (std::size_t j = first == nullptr ? cells.size() : static_cast<std::size_t>(*first); j < cells.size() && cells[j].first == other; ++j)
-            if (cells[j].second > a) pairs.emplace_back(a, cells[j].second);
-        }
+  for (const auto& [packed, a] : cells.entries()) {
+    cells.for_each_around(common::unpack_key(packed), [&, a = a](int b) {
+      if (b > a) pairs.emplace_back(a, b);
+    });
   }
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
@@ -945,7 +967,7 @@ void join_scan_lines(Growth& growth, const RegionGrowingConfig& config) {
   };
   const auto size_of = [&](int i) { return growth.regions[static_cast<std::size_t>(candidates.regions[static_cast<std::size_t>(i)])].nodes.size(); };
   const double min_cos = std::cos(config.merge_max_angle_deg * kPi / 180.0);
-  for (const auto& [a, b] : neighbouring_pairs(candidates.cells)) {
+  for (const auto& [a, b] : neighbouring_pairs(*candidates.cells)) {
     const PlaneFit &fa = candidates.fits[static_cast<std::size_t>(a)], &fb = candidates.fits[static_cast<std::size_t>(b)];
     if (std::min(fa.std_devs[1], fb.std_devs[1]) > config.scan_line_max_width_std) continue;
     if (std::abs(fa.normal.dot(fb.normal)) < min_cos) continue;
@@ -976,38 +998,27 @@ void attach_line_nodes(Growth& growth, const RegionGrowingConfig& config) {
   constexpr int kMinNeighboursOnPlane = 2;
   const double cell_size = config.line_node_attach_distance;
   if (cell_size <= 0.0) return;
-  const auto cell_of = [&](std::int32_t node) { return pack_key((growth.mean(node) / cell_size).array().floor().cast<int>().matrix()); };
-  std::vector<std::pair<std::uint64_t, int>> cells;  // (cell, region), sorted, distinct
+  const auto cell_of = [&](std::int32_t node) { return (growth.mean(node) / cell_size).array().floor().cast<int>().matrix().eval(); };
+  std::vector<std::pair<std::uint64_t, int>> entries;  // (cell, region)
   std::vector<Plane> planes(growth.regions.size(), Plane{Eigen::Vector3d::UnitZ(), 0.0});
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
     if (region.nodes.empty()) continue;
     const PlaneFit fit = fit_plane(region.sums);
     planes[static_cast<std::size_t>(r)] = {fit.normal, fit.offset};
-    for (const std::int32_t node : region.nodes) cells.emplace_back(cell_of(node), r);
+    for (const std::int32_t node : region.nodes) entries.emplace_back(pack_key(cell_of(node)), r);
   }
-  std::sort(cells.begin(), cells.end());
-  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-  common::FlatTable<std::int32_t> first_of_cell;
-  first_of_cell.reset(cells.size());
-  for (std::size_t k = 0; k < cells.size(); ++k) (void)first_of_cell.try_emplace(cells[k].first, static_cast<std::int32_t>(k));
+  const GridCells cells(std::move(entries));
   const auto num_nodes = static_cast<std::int32_t>(growth.labels().size());
   for (std::int32_t node = 0; node < num_nodes; ++node) {
     if (!growth.free(node) || growth.reliable(node) || !growth.has_points(node)) continue;
-    const Eigen::Vector3i cell = common::unpack_key(cell_of(node));
     int best = -1;
     double best_distance = config.max_plane_distance;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::uint64_t other = pack_key(cell + Eigen::Vector3i(dx, dy, dz));
-          const std::int32_t* first = first_of_cell.find(other);
-          for (std::size_t k = first == nullptr ? cells.size() : static_cast<std::size_t>(*first); k < cells.size() && cells[k].first == other; ++k) {
-            const Plane& plane = planes[static_cast<std::size_t>(cells[k].second)];
-            const double distance = std::abs(plane.normal.dot(growth.mean(node)) - plane.offset);
-            if (distance <= best_distance) best_distance = distance, best = cells[k].second;
-          }
-        }
+    cells.for_each_around(cell_of(node), [&](int r) {
+      const Plane& plane = planes[static_cast<std::size_t>(r)];
+      const double distance = std::abs(plane.normal.dot(growth.mean(node)) - plane.offset);
+      if (distance <= best_distance) best_distance = distance, best = r;
+    });
     if (best >= 0 && growth.neighbours_on(planes[static_cast<std::size_t>(best)], node) >= kMinNeighboursOnPlane) growth.attach(best, node);
   }
 }
