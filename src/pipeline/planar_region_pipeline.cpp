@@ -65,10 +65,17 @@ double alpha_for(const std::vector<Eigen::Vector2d>& flat, const PlanarRegionCon
   return std::max(config.hull.alpha_radius, config.hull_alpha_spacing_factor * spacing);
 }
 
-// A node on its region's plane: its mean, and the half-axes of its points' in-plane extent.
+// A node on its region's plane: its mean there, and the node (for its points' extent on the rim).
 struct FlatNode {
   Eigen::Vector2d mean;
-  std::array<Eigen::Vector2d, 2> half_axes;
+  const SurfaceNode* node;
+};
+
+// How rim nodes give their extent: on the plane of frame, scaled by extent, at most half a cell.
+struct RimExtent {
+  const geometry::PlaneFrame& frame;
+  double extent;
+  double resolution;
 };
 
 // The half-axes of a node's points on the plane of @p frame: the principal axes of their covariance
@@ -89,11 +96,13 @@ std::array<Eigen::Vector2d, 2> in_plane_extent(const SurfaceNode& node, const ge
   return axes;
 }
 
-// Appends @p node's mean, and with @p rim also the four ends of its extent.
-void add_samples(const FlatNode& node, bool rim, std::vector<Eigen::Vector2d>& samples) {
+// Appends @p node's mean, and on the rim also the four ends of its extent.
+void add_samples(const FlatNode& node, bool rim, const RimExtent& rim_extent, std::vector<Eigen::Vector2d>& samples) {
   samples.push_back(node.mean);
-  if (!rim || node.half_axes[0].squaredNorm() + node.half_axes[1].squaredNorm() == 0.0) return;
-  for (const auto& axis : node.half_axes) {
+  if (!rim) return;
+  const auto half_axes = in_plane_extent(*node.node, rim_extent.frame, rim_extent.extent, rim_extent.resolution);
+  if (half_axes[0].squaredNorm() + half_axes[1].squaredNorm() == 0.0) return;
+  for (const auto& axis : half_axes) {
     samples.push_back(node.mean + axis);
     samples.push_back(node.mean - axis);
   }
@@ -107,13 +116,14 @@ void add_samples(const FlatNode& node, bool rim, std::vector<Eigen::Vector2d>& s
 // ground's tens of thousands of samples was most of the polygon stage. Nodes next to an empty cell
 // also give the ends of their extent. Smaller alphas, or regions too large for the grid, keep every
 // node, each with its extent.
-std::vector<Eigen::Vector2d> hull_samples(const std::vector<FlatNode>& flat, double resolution, double alpha) {
+std::vector<Eigen::Vector2d> hull_samples(const std::vector<FlatNode>& flat, const RimExtent& rim_extent, double alpha) {
+  const double resolution = rim_extent.resolution;
   constexpr int kBand = 2;
   constexpr std::size_t kMaxGridCells = std::size_t{1} << 24;
   std::vector<Eigen::Vector2d> kept;
   kept.reserve(flat.size() + flat.size() / 2);
   const auto keep_all = [&] {
-    for (const FlatNode& node : flat) add_samples(node, true, kept);
+    for (const FlatNode& node : flat) add_samples(node, true, rim_extent, kept);
     return std::move(kept);
   };
   if (alpha < 2.5 * resolution * (1.0 - 1e-9) || flat.size() < 64) return keep_all();
@@ -143,7 +153,7 @@ std::vector<Eigen::Vector2d> hull_samples(const std::vector<FlatNode>& flat, dou
   for (const FlatNode& node : flat) {
     const auto [x, y] = cell_of(node.mean);  // >= kBand + 1 from the grid's low edge, < n - kBand - 1 from its high one
     if (occupied_within(x, y, kBand) == kFull && (x % 2 != 0 || y % 2 != 0)) continue;
-    add_samples(node, occupied_within(x, y, 1) < 9U, kept);
+    add_samples(node, occupied_within(x, y, 1) < 9U, rim_extent, kept);
   }
   return kept;
 }
@@ -161,12 +171,13 @@ void add_polygons(PlanarRegion& region, const std::vector<SurfaceNode>& nodes, c
   for (const std::int32_t n : members) {
     const SurfaceNode& node = nodes[static_cast<std::size_t>(n)];
     means.push_back(frame.to_2d(node.mean));
-    flat.push_back({means.back(), in_plane_extent(node, frame, config.hull_node_extent, config.map.resolution)});
+    flat.push_back({means.back(), &node});
   }
   geometry::ConcaveHullSettings hull_settings = config.hull;
   hull_settings.alpha_radius = alpha_for(means, config);
+  const RimExtent rim_extent{frame, config.hull_node_extent, config.map.resolution};
   const geometry::ConcaveHullResult hull =
-      geometry::compute_concave_hull(hull_samples(flat, config.map.resolution, hull_settings.alpha_radius), hull_settings);
+      geometry::compute_concave_hull(hull_samples(flat, rim_extent, hull_settings.alpha_radius), hull_settings);
   if (hull.empty()) return;
   geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(frame, hull.boundary(), config.decomposition);
   region.area = lifted.area;
