@@ -43,18 +43,25 @@ std::vector<SurfaceNode> surface_nodes(const OccupancyMap& map) {
   return nodes;
 }
 
+// A node on its region's plane: its mean there, and the node (for its points' extent on the rim).
+struct FlatNode {
+  Eigen::Vector2d mean;
+  const SurfaceNode* node;
+};
+
 // The alpha radius for a region's samples on its plane: the configured one, or hull_alpha_spacing_factor
 // times their mean spacing where they are sparser (a gap wider than twice the alpha is never
 // bridged, and the gaps between a far tread's scan lines are not gaps in the tread). The spacing is
 // sqrt(footprint / samples), the footprint counted in cells of four map cells: wide enough to be
 // whole across a far tread's scan lines, and it follows an L- or U-shaped region where an ellipse
 // would take in what lies between its arms.
-double alpha_for(const std::vector<Eigen::Vector2d>& flat, const PlanarRegionConfig& config) {
+double alpha_for(const std::vector<FlatNode>& flat, const PlanarRegionConfig& config) {
   if (config.hull_alpha_spacing_factor <= 0.0 || flat.empty()) return config.hull.alpha_radius;
   const double cell = 4.0 * config.map.resolution;
   std::vector<std::uint64_t> cells;
   cells.reserve(flat.size());
-  for (const auto& q : flat) {
+  for (const FlatNode& node : flat) {
+    const Eigen::Vector2d& q = node.mean;
     const auto a = static_cast<std::int64_t>(std::floor(q.x() / cell)) + (std::int64_t{1} << 31);
     const auto b = static_cast<std::int64_t>(std::floor(q.y() / cell)) + (std::int64_t{1} << 31);
     cells.push_back((static_cast<std::uint64_t>(a) << 32) | (static_cast<std::uint64_t>(b) & 0xFFFFFFFFU));
@@ -64,12 +71,6 @@ double alpha_for(const std::vector<Eigen::Vector2d>& flat, const PlanarRegionCon
   const double spacing = std::sqrt(footprint_cells * cell * cell / static_cast<double>(flat.size()));
   return std::max(config.hull.alpha_radius, config.hull_alpha_spacing_factor * spacing);
 }
-
-// A node on its region's plane: its mean there, and the node (for its points' extent on the rim).
-struct FlatNode {
-  Eigen::Vector2d mean;
-  const SurfaceNode* node;
-};
 
 // How rim nodes give their extent: on the plane of frame, scaled by extent, at most half a cell.
 struct RimExtent {
@@ -164,17 +165,14 @@ void add_polygons(PlanarRegion& region, const std::vector<SurfaceNode>& nodes, c
                   const PlanarRegionConfig& config) {
   if (static_cast<int>(members.size()) < config.min_hull_points) return;
   const geometry::PlaneFrame frame = geometry::make_plane_frame(region.normal, region.offset, region.centroid);
-  std::vector<Eigen::Vector2d> means;
   std::vector<FlatNode> flat;
-  means.reserve(members.size());
   flat.reserve(members.size());
   for (const std::int32_t n : members) {
     const SurfaceNode& node = nodes[static_cast<std::size_t>(n)];
-    means.push_back(frame.to_2d(node.mean));
-    flat.push_back({means.back(), &node});
+    flat.push_back({frame.to_2d(node.mean), &node});
   }
   geometry::ConcaveHullSettings hull_settings = config.hull;
-  hull_settings.alpha_radius = alpha_for(means, config);
+  hull_settings.alpha_radius = alpha_for(flat, config);
   const RimExtent rim_extent{frame, config.hull_node_extent, config.map.resolution};
   const geometry::ConcaveHullResult hull =
       geometry::compute_concave_hull(hull_samples(flat, rim_extent, hull_settings.alpha_radius), hull_settings);
