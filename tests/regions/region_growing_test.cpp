@@ -349,41 +349,26 @@ TEST(RegionGrowing, NodeLabelsMatchRegions) {
 }
 
 TEST(RegionGrowing, AbsurdParametersAreRejected) {
-  RegionGrowingConfig config;
-  config.resolution = -0.02;
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config = RegionGrowingConfig{};
-  config.search_radius = 0.001;
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config = RegionGrowingConfig{};
-  config.max_normal_angle_deg = 95;
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config = RegionGrowingConfig{};
-  config.flat_node_max_normal_angle_deg = 0.0;
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config.flat_node_max_normal_angle_deg = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config = RegionGrowingConfig{};
-  config.sparse_refit_surface_variance = -0.1;
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config = RegionGrowingConfig{};
-  config.max_curvature = -1.0;
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config.max_curvature = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config = RegionGrowingConfig{};
-  config.scan_line_join_distance = -0.1;
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config.scan_line_join_distance = 1e-6;  // finer than a cell
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config = RegionGrowingConfig{};
-  config.line_node_attach_distance = 0.001;  // finer than a cell
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config.line_node_attach_distance = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
-  config = RegionGrowingConfig{};
-  config.scan_line_max_width_std = 0.0;
-  EXPECT_THROW(RegionGrower{config}, InvalidArgument);
+  // Each case: one parameter of the defaults set to @p value, which the grower must refuse.
+  const auto rejects = [](double RegionGrowingConfig::*parameter, double value) {
+    RegionGrowingConfig config;
+    config.*parameter = value;
+    EXPECT_THROW(RegionGrower{config}, InvalidArgument) << value;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  rejects(&RegionGrowingConfig::resolution, -0.02);
+  rejects(&RegionGrowingConfig::search_radius, 0.001);
+  rejects(&RegionGrowingConfig::max_normal_angle_deg, 95);
+  rejects(&RegionGrowingConfig::flat_node_max_normal_angle_deg, 0.0);
+  rejects(&RegionGrowingConfig::flat_node_max_normal_angle_deg, nan);
+  rejects(&RegionGrowingConfig::sparse_refit_surface_variance, -0.1);
+  rejects(&RegionGrowingConfig::max_curvature, -1.0);
+  rejects(&RegionGrowingConfig::max_curvature, nan);
+  rejects(&RegionGrowingConfig::scan_line_join_distance, -0.1);
+  rejects(&RegionGrowingConfig::scan_line_join_distance, 1e-6);  // finer than a cell
+  rejects(&RegionGrowingConfig::line_node_attach_distance, 0.001);  // finer than a cell
+  rejects(&RegionGrowingConfig::line_node_attach_distance, nan);
+  rejects(&RegionGrowingConfig::scan_line_max_width_std, 0.0);
 }
 
 }  // namespace
