@@ -168,7 +168,9 @@ void print_accuracy() {
     NavigableSpacePipeline pipeline(g_config);
     const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
     std::vector<PointCloud> clouds{sim.scans[0].cloud};
-    const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, clouds);
+    NavigableEvaluationSettings settings;
+    settings.max_range = g_config.map.max_range;
+    const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, clouds, settings);
     double worst = 1.0;
     std::string worst_name;
     for (const ObstacleScore& o : e.obstacles)
@@ -179,7 +181,19 @@ void print_accuracy() {
       for (std::size_t k = 0; k < e.over_nothing_samples.size(); k += 7)
         std::printf("    off %.2f %.2f %.2f\n", e.over_nothing_samples[k].x(), e.over_nothing_samples[k].y(), e.over_nothing_samples[k].z());
     }
-    for (const ObstacleScore& o : e.obstacles) std::printf("    %-28s %7zu points %6.2f%%\n", o.name.c_str(), o.points, 100 * o.within_distance);
+    for (const ObstacleScore& o : e.obstacles)
+      std::printf("    %-28s %7zu points %6.2f%% (%zu beyond range)\n", o.name.c_str(), o.points, 100 * o.within_distance, o.beyond_range);
+    std::printf("    triangles bridging objects > %.0f cm apart: %zu of %zu\n", 100 * settings.bridge_gap, e.bridging.size(),
+                update.result.obstacle_mesh.triangles.size());
+    for (std::size_t k = 0; k < e.bridging.size() && k < 10; ++k)
+    {
+      std::printf("      %s - %s, %.1f cm apart\n", e.bridging[k].first.c_str(), e.bridging[k].second.c_str(), 100 * e.bridging[k].gap);
+      if (std::getenv("PLANEMAP_DUMP_BRIDGES") != nullptr)
+        for (const std::int32_t v : update.result.obstacle_mesh.triangles[e.bridging[k].triangle]) {
+          const Eigen::Vector3d& p = update.result.obstacle_mesh.vertices[static_cast<std::size_t>(v)];
+          std::printf("        %.3f %.3f %.3f\n", p.x(), p.y(), p.z());
+        }
+    }
     std::printf("    timings (ms):");
     for (const auto& [stage, ms] : update.result.document.timings_ms) std::printf(" %s %.1f", stage.c_str(), ms);
     std::printf("\n");
@@ -258,6 +272,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (std::strcmp(argv[i], "--leaf-levels") == 0 && i + 1 < argc) g_config.leaf_levels = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--mesh-max-edge") == 0 && i + 1 < argc) g_config.mesh_max_edge = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--mesh-sparse-max-edge") == 0 && i + 1 < argc) g_config.mesh_sparse_max_edge = std::atof(argv[i + 1]);
   }
   if (accuracy) {
     print_accuracy();

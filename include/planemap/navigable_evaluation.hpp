@@ -5,6 +5,7 @@
 /// obstacles or over nothing, obstacle points within 2 cm of the mesh).
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -19,13 +20,27 @@ struct NavigableEvaluationSettings {
   double max_height_error = 0.05;   ///< A patch sample is on a face within this height of it [m].
   double object_radius = 0.1;       ///< ... on a non-planar object when one of its points is this close in x-y [m].
   double mesh_distance = 0.02;      ///< Obstacle points this close to the mesh count as meshed [m].
+  /// Obstacle points farther than this from their scan's sensor are not scored [m]: set it to the
+  /// map's max_range, beyond which the map takes no hits (inf: every point is scored).
+  double max_range = std::numeric_limits<double>::infinity();
+  /// A mesh triangle bridges two objects when its vertices lie on two of them whose points, near the
+  /// triangle, are all farther apart than this [m] (the 10 cm).
+  double bridge_gap = 0.1;
 };
 
 /// One obstacle (scene object: box, barrel, wall, car ...) and how much of it the mesh holds.
 struct ObstacleScore {
   std::string name;                 ///< Object name without the face's words ("box 0", "car north 3", "wall").
-  std::size_t points = 0;           ///< Its observed points.
+  std::size_t points = 0;           ///< Its observed points within max_range of their sensor.
+  std::size_t beyond_range = 0;     ///< Its observed points beyond max_range (not scored).
   double within_distance = 0.0;     ///< Fraction of them within mesh_distance of the mesh.
+};
+
+/// A mesh triangle whose vertices lie on two objects that are apart (see bridge_gap).
+struct BridgingTriangle {
+  std::size_t triangle = 0;         ///< Index into the obstacle mesh's triangles.
+  std::string first, second;        ///< The two objects (names as in ObstacleScore).
+  double gap = 0.0;                 ///< Their points' closest distance near the triangle [m].
 };
 
 struct NavigableEvaluation {
@@ -35,7 +50,8 @@ struct NavigableEvaluation {
   double on_drivable = 0.0;         ///< Fraction of patch area on a drivable face.
   double on_obstacle = 0.0;         ///< ... on another face or near a non-planar object's points.
   double over_nothing = 0.0;        ///< ... on no face and near no object.
-  std::vector<ObstacleScore> obstacles;  ///< Objects with at least 50 observed points, by name.
+  std::vector<ObstacleScore> obstacles;  ///< Objects with at least 50 scored points, by name.
+  std::vector<BridgingTriangle> bridging;  ///< Mesh triangles that join two objects farther apart than bridge_gap.
   std::vector<Eigen::Vector3d> over_nothing_samples;  ///< Where the patches are over nothing (to look at).
 };
 

@@ -33,6 +33,7 @@
 
 #include "planemap/concave_hull.hpp"
 #include "planemap/convex_decomposition.hpp"
+#include "planemap/filters.hpp"
 #include "planemap/occupancy_map.hpp"
 #include "planemap/point_cloud.hpp"
 #include "planemap/regions.hpp"
@@ -45,6 +46,10 @@ struct NavigableSpaceConfig {
   /// The map (its cells are the finest leaves). 5 cm cells and a 30 m range suit a wheeled robot:
   /// the plane fits use every point whatever the cell size.
   OccupancyMapConfig map{.resolution = 0.05, .max_range = 30.0, .near_miss_radius = 0.1, .normal_mode = NormalMode::kPca};
+  /// Organized scans: mixed returns at depth jumps are dropped before the map (as the planar-region
+  /// pipeline does); they float in the gaps between objects, where the mesh would join them.
+  bool use_flying_point_filter = true;
+  FlyingPointFilterConfig flying_points;
   /// Top leaves are 2^leaf_levels cells wide (32 x 5 cm = 1.6 m), in [0, 6]. Large leaves fit the
   /// far, sparse scan lines of a LIDAR (2 m apart on the road at 20 m); where they are not planar the
   /// octree splits them, down to single cells (bench/navigable_bench.cpp --leaf-levels compares).
@@ -67,6 +72,14 @@ struct NavigableSpaceConfig {
   /// obstacles; the others that no navigable neighbour explains stay unknown [m].
   double sparse_obstacle_height = 0.1;
   double mesh_max_edge = 0.09;      ///< Obstacle-mesh triangles with a longer edge are dropped [m] (< 10 cm: no bridges between objects).
+  /// Obstacle points that no triangle holds (samples farther apart than mesh_max_edge: a car or a
+  /// facade 20 m away, between scan lines) are meshed among themselves with edges up to this [m];
+  /// <= mesh_max_edge: off. Such a triangle never crosses a cell the rays showed free.
+  double mesh_sparse_max_edge = 0.35;
+  /// ... and each of its edges is at most this many times the spacing at both its ends (the distance
+  /// to the nearest other such point, the next sample on its scan line), so the bound grows with
+  /// range as the samples spread; >= 1.
+  double mesh_sparse_spacing_ratio = 3.0;
   double mesh_min_angle_deg = 3.0;  ///< Triangles with a smaller angle (needles, slivers' faces) are dropped [deg].
   /// Boundary of each space: alpha shape of its cells' means in the x-y plane; 0.75 leaf edges
   /// bridge the gaps between a LIDAR's scan lines.
@@ -140,7 +153,7 @@ struct NavigableSpaceResult {
   std::vector<Eigen::Vector3d> obstacle_points;
   TraversabilityGrid grid;
   std::size_t num_obstacle_points = 0;   ///< Points of non-planar obstacle leaves triangulated (one per cell).
-  std::size_t num_obstacle_patches = 0;  ///< Planar obstacle leaves (walls, steep faces) meshed by their cut polygon.
+  std::size_t num_obstacle_patches = 0;  ///< Patches of planar obstacle leaves (walls, steep faces): one per connected group of their cells.
 };
 
 /// The buffers of one extraction (cells in octree order, leaves, the mesh's neighbourhoods), kept

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _planemap
 from .cloud import Cloud, native_or_array
-from .regions import CheckedConfig, ConcaveHullSettings, ConvexDecompositionSettings, OccupancyMapConfig, Region
+from .regions import CheckedConfig, ConcaveHullSettings, ConvexDecompositionSettings, FlyingPointFilterConfig, OccupancyMapConfig, Region
 
 
 def _navigable_map() -> OccupancyMapConfig:
@@ -28,6 +28,11 @@ class NavigableConfig(CheckedConfig):
     ----------
     map : OccupancyMapConfig
         The occupancy map; its cells are the finest octree leaves (5 cm).
+    use_flying_point_filter : bool
+        Organized scans: drop mixed returns at depth jumps before the map (they float in the gaps
+        between objects, where the mesh would join them).
+    flying_points : FlyingPointFilterConfig
+        The filter's settings.
     leaf_levels : int
         Top leaves are ``2 ** leaf_levels`` cells wide (1.6 m), in [0, 6].
     max_plane_mse : float
@@ -50,6 +55,11 @@ class NavigableConfig(CheckedConfig):
         Sparse leaves reaching this high, or standing this high above the ground, are obstacles [m].
     mesh_max_edge : float
         Obstacle-mesh triangles with a longer edge are dropped [m].
+    mesh_sparse_max_edge : float
+        Obstacle points no such triangle holds (far scan lines) are meshed among themselves with
+        edges up to this [m], never across cells the rays showed free; <= mesh_max_edge: off.
+    mesh_sparse_spacing_ratio : float
+        ... each edge at most this many times the spacing at both its ends (>= 1).
     mesh_min_angle_deg : float
         Obstacle-mesh triangles with a smaller angle are dropped [deg].
     hull : ConcaveHullSettings
@@ -63,6 +73,8 @@ class NavigableConfig(CheckedConfig):
     """
 
     map: OccupancyMapConfig = field(default_factory=_navigable_map)
+    use_flying_point_filter: bool = True
+    flying_points: FlyingPointFilterConfig = field(default_factory=FlyingPointFilterConfig)
     leaf_levels: int = 5
     max_plane_mse: float = 1.0e-4
     max_cell_distance: float = 0.02
@@ -74,6 +86,8 @@ class NavigableConfig(CheckedConfig):
     min_space_area: float = 1.0
     sparse_obstacle_height: float = 0.1
     mesh_max_edge: float = 0.09
+    mesh_sparse_max_edge: float = 0.35
+    mesh_sparse_spacing_ratio: float = 3.0
     mesh_min_angle_deg: float = 3.0
     hull: ConcaveHullSettings = field(default_factory=lambda: ConcaveHullSettings(alpha_radius=0.15, simplify_tolerance=0.01))
     decomposition: ConvexDecompositionSettings = field(default_factory=lambda: ConvexDecompositionSettings(concavity_tolerance=0.02))

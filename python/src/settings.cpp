@@ -161,6 +161,17 @@ void visit_map(V& s, OccupancyMapConfig& m) {
 
 // The polygon settings (sections of both pipelines' configs).
 template <typename V>
+void visit_flying_points(V& s, FlyingPointFilterConfig& f) {
+  s.field("max_angle_deg", f.max_angle_deg);
+  s.field("min_depth_jump", f.min_depth_jump);
+  s.field("use_columns", f.use_columns);
+  s.field("max_neighbors", f.max_neighbors);
+  s.field("max_neighbor_angle_deg", f.max_neighbor_angle_deg);
+  s.field("min_surface_run", f.min_surface_run);
+  s.field("surface_max_step_ratio", f.surface_max_step_ratio);
+}
+
+template <typename V>
 void visit_hull(V& s, geometry::ConcaveHullSettings& h) {
   s.field("alpha_radius", h.alpha_radius);
   s.field("simplify_tolerance", h.simplify_tolerance);
@@ -184,15 +195,7 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("keep_inside", c.box.keep_inside);
   });
   v.field("use_flying_point_filter", c.use_flying_point_filter);
-  v.section("flying_points", [&](V& s) {
-    s.field("max_angle_deg", c.flying_points.max_angle_deg);
-    s.field("min_depth_jump", c.flying_points.min_depth_jump);
-    s.field("use_columns", c.flying_points.use_columns);
-    s.field("max_neighbors", c.flying_points.max_neighbors);
-    s.field("max_neighbor_angle_deg", c.flying_points.max_neighbor_angle_deg);
-    s.field("min_surface_run", c.flying_points.min_surface_run);
-    s.field("surface_max_step_ratio", c.flying_points.surface_max_step_ratio);
-  });
+  v.section("flying_points", [&](V& s) { visit_flying_points(s, c.flying_points); });
   v.section("map", [&](V& s) { visit_map(s, c.map); });
   v.section("growing", [&](V& s) {
     auto& g = c.growing;
@@ -226,6 +229,8 @@ void visit(V& v, PlanarRegionConfig& c) {
 template <typename V>
 void visit(V& v, NavigableSpaceConfig& c) {
   v.section("map", [&](V& s) { visit_map(s, c.map); });
+  v.field("use_flying_point_filter", c.use_flying_point_filter);
+  v.section("flying_points", [&](V& s) { visit_flying_points(s, c.flying_points); });
   v.field("leaf_levels", c.leaf_levels);
   v.field("max_plane_mse", c.max_plane_mse);
   v.field("max_cell_distance", c.max_cell_distance);
@@ -237,6 +242,8 @@ void visit(V& v, NavigableSpaceConfig& c) {
   v.field("min_space_area", c.min_space_area);
   v.field("sparse_obstacle_height", c.sparse_obstacle_height);
   v.field("mesh_max_edge", c.mesh_max_edge);
+  v.field("mesh_sparse_max_edge", c.mesh_sparse_max_edge);
+  v.field("mesh_sparse_spacing_ratio", c.mesh_sparse_spacing_ratio);
   v.field("mesh_min_angle_deg", c.mesh_min_angle_deg);
   v.section("hull", [&](V& s) { visit_hull(s, c.hull); });
   v.section("decomposition", [&](V& s) { visit_decomposition(s, c.decomposition); });

@@ -24,6 +24,12 @@ def test_bad_parameters_raise_value_error_naming_them():
         planemap.navigable(np.zeros((10, 3)), planemap.NavigableConfig(leaf_levels="two"))
     with pytest.raises(ValueError):
         planemap.navigable(np.zeros((10, 2)))
+    with pytest.raises(ValueError, match="mesh_sparse_spacing_ratio"):
+        planemap.NavigableConfig(mesh_sparse_spacing_ratio=0.5).validate()
+    with pytest.raises(ValueError, match="mesh_sparse_max_edge"):
+        planemap.NavigableConfig(mesh_sparse_max_edge=float("nan")).validate()
+    with pytest.raises(ValueError, match="max_angle_deg"):
+        planemap.NavigableConfig(flying_points=planemap.FlyingPointFilterConfig(max_angle_deg=0.0)).validate()
 
 
 def test_navigable_equals_cli(cli, tmp_path):

@@ -147,6 +147,9 @@ template <typename Visitor>
 void visit(Visitor& v, NavigableSpaceConfig& c) {
   v.field("resolution", c.map.resolution, "map cell = finest leaf [m]");
   v.field("max_range", c.map.max_range, "farther points are not hits [m]");
+  v.field("use_flying_point_filter", c.use_flying_point_filter, "remove mixed returns at depth jumps (organized scans)");
+  v.field("flying_max_angle_deg", c.flying_points.max_angle_deg, "segment-to-ray angle under which a pair is in line [deg]");
+  v.field("flying_min_depth_jump", c.flying_points.min_depth_jump, "range difference that makes a jump [m]");
   v.field("leaf_levels", c.leaf_levels, "top leaves are 2^leaf_levels cells wide");
   v.field("max_plane_mse", c.max_plane_mse, "sigma of eq. 3: planar leaves have a smaller MSE [m^2]");
   v.field("max_cell_distance", c.max_cell_distance, "planar leaves also have every cell mean this close to the plane [m]");
@@ -158,6 +161,8 @@ void visit(Visitor& v, NavigableSpaceConfig& c) {
   v.field("min_space_area", c.min_space_area, "smaller flat spaces are obstacle tops [m^2]");
   v.field("sparse_obstacle_height", c.sparse_obstacle_height, "sparse leaves reaching this high are obstacles [m]");
   v.field("mesh_max_edge", c.mesh_max_edge, "obstacle-mesh triangles with longer edges are dropped [m]");
+  v.field("mesh_sparse_max_edge", c.mesh_sparse_max_edge, "points no such triangle holds (far scan lines) are meshed with edges up to this [m]");
+  v.field("mesh_sparse_spacing_ratio", c.mesh_sparse_spacing_ratio, "... each edge at most this many times the points' spacing");
   v.field("mesh_min_angle_deg", c.mesh_min_angle_deg, "obstacle-mesh triangles with a smaller angle are dropped [deg]");
   v.field("alpha_radius", c.hull.alpha_radius, "alpha radius of each space's boundary [m]");
   v.field("concavity_tolerance", c.decomposition.concavity_tolerance, "Lien-Amato tau of the convex pieces [m]");

@@ -4,11 +4,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
+#include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 
 namespace planemap {
 namespace {
@@ -143,6 +147,162 @@ class FaceBins {
   std::unordered_map<std::uint64_t, std::vector<std::int32_t>> bins_;
 };
 
+// Distance from p to a convex planar polygon (its outline in order, either orientation).
+double point_polygon_distance(const Eigen::Vector3d& p, const GroundTruthFace& face) {
+  const std::vector<Eigen::Vector3d>& v = face.outline;
+  const Eigen::Vector3d n = face.normal.normalized();
+  const double height = n.dot(p) - face.offset;
+  const Eigen::Vector3d q = p - height * n;  // p in the face's plane
+  int sign = 0;
+  bool inside = v.size() >= 3;
+  double edge = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Eigen::Vector3d& a = v[k];
+    const Eigen::Vector3d& b = v[(k + 1) % v.size()];
+    const double side = n.dot((b - a).cross(q - a));
+    if (side != 0.0) {
+      const int s = side > 0.0 ? 1 : -1;
+      if (sign != 0 && s != sign) inside = false;
+      sign = s;
+    }
+    const double t = std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-18), 0.0, 1.0);
+    edge = std::min(edge, (p - (a + t * (b - a))).norm());
+  }
+  return inside ? std::abs(height) : edge;
+}
+
+// Points every @p step along a polygon's outline.
+void outline_samples(const GroundTruthFace& face, double step, std::vector<Eigen::Vector3d>& out) {
+  for (std::size_t k = 0; k < face.outline.size(); ++k) {
+    const Eigen::Vector3d& a = face.outline[k];
+    const Eigen::Vector3d& b = face.outline[(k + 1) % face.outline.size()];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+    for (int i = 0; i < n; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  }
+}
+
+// A ground-truth point and the id of the object (or drivable face) it lies on.
+struct LabelledPoint {
+  Eigen::Vector3d p;
+  std::int32_t object = -1;
+};
+
+// Labelled points binned in cubes, for the bridging test: which object a mesh vertex lies on, and
+// how close two objects come near a triangle.
+class PointBins {
+ public:
+  /// @p faces: per object id, its true faces (none for curved objects: barrels' mantles, cars, trees).
+  PointBins(const std::vector<LabelledPoint>& points, std::vector<std::vector<const GroundTruthFace*>> faces, double bin)
+      : points_(points), faces_(std::move(faces)), bin_(bin) {
+    for (std::size_t i = 0; i < points.size(); ++i) bins_[key_of(points[i].p)].push_back(static_cast<std::uint32_t>(i));
+  }
+
+  struct Bridge {
+    std::int32_t first = -1, second = -1;
+    double gap = 0.0;
+  };
+
+  // Two of the triangle's vertices lie on different objects (their nearest point within @p on)
+  // and no point of the one comes within @p gap of a point of the other anywhere: the objects are
+  // apart (objects that touch, a box on a shelf, walls at a corner, are not bridged).
+  [[nodiscard]] std::optional<Bridge> bridge(const std::array<Eigen::Vector3d, 3>& v, double on_distance, double gap) {
+    std::array<std::int32_t, 3> on{};
+    for (std::size_t k = 0; k < 3; ++k) on[k] = object_at(v[k], on_distance);
+    for (std::size_t a = 0; a < 3; ++a) {
+      for (std::size_t b = a + 1; b < 3; ++b) {
+        if (on[a] < 0 || on[b] < 0 || on[a] == on[b]) continue;
+        const std::int32_t first = std::min(on[a], on[b]), second = std::max(on[a], on[b]);
+        const double closest = closest_approach(first, second, gap);
+        if (closest > gap) return Bridge{first, second, closest};
+      }
+    }
+    return std::nullopt;
+  }
+
+ private:
+  [[nodiscard]] std::uint64_t key_of(const Eigen::Vector3d& p) const {
+    return key3(static_cast<std::int64_t>(std::floor(p.x() / bin_)), static_cast<std::int64_t>(std::floor(p.y() / bin_)),
+                static_cast<std::int64_t>(std::floor(p.z() / bin_)));
+  }
+
+  // Calls f(point index) for the points in the bins that a ball (centre, radius) overlaps.
+  template <typename F>
+  void for_each_near(const Eigen::Vector3d& centre, double radius, F&& f) const {
+    const Eigen::Vector3d lo = (centre.array() - radius) / bin_, hi = (centre.array() + radius) / bin_;
+    for (auto x = static_cast<std::int64_t>(std::floor(lo.x())); x <= static_cast<std::int64_t>(std::floor(hi.x())); ++x)
+      for (auto y = static_cast<std::int64_t>(std::floor(lo.y())); y <= static_cast<std::int64_t>(std::floor(hi.y())); ++y)
+        for (auto z = static_cast<std::int64_t>(std::floor(lo.z())); z <= static_cast<std::int64_t>(std::floor(hi.z())); ++z) {
+          const auto it = bins_.find(key3(x, y, z));
+          if (it == bins_.end()) continue;
+          for (const std::uint32_t i : it->second)
+            if ((points_[i].p - centre).squaredNorm() <= radius * radius) f(i);
+        }
+  }
+
+  // The object of the point nearest to p within radius, or -1.
+  [[nodiscard]] std::int32_t object_at(const Eigen::Vector3d& p, double radius) const {
+    double best = std::numeric_limits<double>::infinity();
+    std::int32_t object = -1;
+    for_each_near(p, radius, [&](std::uint32_t i) {
+      const double d = (points_[i].p - p).squaredNorm();
+      if (d < best) best = d, object = points_[i].object;
+    });
+    return object;
+  }
+
+  // How close objects a and b come, once per pair: their observed points (searched up to
+  // @p reach), and where they have true faces, the faces (two objects that touch where the sensor
+  // saw neither, a shelf board at its panel seen edge-on, are still touching). Stops early at the
+  // first pair within reach; infinity when nothing came within reach.
+  [[nodiscard]] double closest_approach(std::int32_t a, std::int32_t b, double reach) {
+    const std::uint64_t pair = (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+    if (const auto known = closest_.find(pair); known != closest_.end()) return known->second;
+    double best = std::numeric_limits<double>::infinity();
+    const auto& of_a = points_of(a);
+    const auto& of_b = points_of(b);
+    for (std::size_t k = 0; k < of_a.size() && best > reach; ++k) {
+      const Eigen::Vector3d& p = points_[of_a[k]].p;
+      for_each_near(p, reach, [&](std::uint32_t i) {
+        if (points_[i].object == b) best = std::min(best, (points_[i].p - p).norm());
+      });
+    }
+    const auto to_faces = [&](const Eigen::Vector3d& p, std::int32_t object) {
+      for (const GroundTruthFace* face : faces_[static_cast<std::size_t>(object)]) best = std::min(best, point_polygon_distance(p, *face));
+    };
+    for (std::size_t k = 0; k < of_a.size() && best > reach; ++k) to_faces(points_[of_a[k]].p, b);
+    for (std::size_t k = 0; k < of_b.size() && best > reach; ++k) to_faces(points_[of_b[k]].p, a);
+    // Convex faces that do not cross are closest at an outline point of one of them.
+    std::vector<Eigen::Vector3d> outline;
+    for (const auto& [from, to] : {std::pair{a, b}, std::pair{b, a}}) {
+      outline.clear();
+      for (const GroundTruthFace* face : faces_[static_cast<std::size_t>(from)]) outline_samples(*face, 0.01, outline);
+      for (std::size_t k = 0; k < outline.size() && best > reach; ++k) to_faces(outline[k], to);
+    }
+    closest_.emplace(pair, best);
+    return best;
+  }
+
+  // The indices of object o's points.
+  const std::vector<std::uint32_t>& points_of(std::int32_t o) {
+    if (by_object_.empty()) {
+      for (std::uint32_t i = 0; i < points_.size(); ++i) {
+        if (points_[i].object < 0) continue;
+        if (by_object_.size() <= static_cast<std::size_t>(points_[i].object)) by_object_.resize(static_cast<std::size_t>(points_[i].object) + 1);
+        by_object_[static_cast<std::size_t>(points_[i].object)].push_back(i);
+      }
+    }
+    static const std::vector<std::uint32_t> none;
+    return static_cast<std::size_t>(o) < by_object_.size() ? by_object_[static_cast<std::size_t>(o)] : none;
+  }
+
+  const std::vector<LabelledPoint>& points_;
+  std::vector<std::vector<const GroundTruthFace*>> faces_;
+  double bin_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> bins_;
+  std::unordered_map<std::uint64_t, double> closest_;
+  std::vector<std::vector<std::uint32_t>> by_object_;
+};
+
 }  // namespace
 
 bool is_drivable_face(const GroundTruthFace& face) {
@@ -185,18 +345,35 @@ NavigableEvaluation evaluate_navigable(const NavigableSpaceResult& result, const
   for (const GroundTruthFace& face : truth.faces) name_of[face.id] = object_name(face.object);
   for (const GroundTruthObject& object : truth.objects) name_of[object.id] = object_name(object.object);
   const double r = settings.object_radius;
+  std::map<std::string, std::size_t> beyond_range;
+  std::vector<LabelledPoint> labelled;  // every labelled point, for the bridging test
+  std::vector<std::string> names;
+  std::unordered_map<std::string, std::int32_t> ids;
+  const auto name_id = [&](const std::string& name) {
+    const auto [it, added] = ids.try_emplace(name, static_cast<std::int32_t>(names.size()));
+    if (added) names.push_back(name);
+    return it->second;
+  };
   for (const PointCloud& scan : scans) {
     for (std::size_t i = 0; i < scan.size(); ++i) {
       if (scan.label.empty() || scan.label[i] < 0 || !scan.points[i].allFinite()) continue;
       const Eigen::Vector3d p = scan.world_point(i);
+      const std::string& name = name_of[scan.label[i]];
+      // Drivable faces are ground, no object: a mesh that meets them is not bridging.
+      labelled.push_back({p, drivable.count(scan.label[i]) != 0 ? -1 : name_id(name)});
       if (drivable.count(scan.label[i]) != 0) {
         drivable_cells.emplace(key2(static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell))),
                                static_cast<float>(p.z()));
         continue;
       }
-      obstacle_points[name_of[scan.label[i]]].push_back(p);
       if (truth.find_object(scan.label[i]) != nullptr)
         object_cells[key2(static_cast<std::int64_t>(std::floor(p.x() / r)), static_cast<std::int64_t>(std::floor(p.y() / r)))] = 1;
+      // The map takes no hits beyond its range: such points cannot be meshed.
+      if ((scan.points[i].cast<double>() - scan.sensor_origin()).norm() > settings.max_range) {
+        ++beyond_range[name];
+        continue;
+      }
+      obstacle_points[name].push_back(p);
     }
   }
   std::size_t covered = 0;
@@ -234,7 +411,23 @@ NavigableEvaluation evaluate_navigable(const NavigableSpaceResult& result, const
     if (points.size() < 50) continue;
     std::size_t near = 0;
     for (const Eigen::Vector3d& p : points) near += bins.within(p, settings.mesh_distance) ? 1 : 0;
-    out.obstacles.push_back({name, points.size(), static_cast<double>(near) / static_cast<double>(points.size())});
+    const auto beyond = beyond_range.find(name);
+    out.obstacles.push_back({name, points.size(), beyond == beyond_range.end() ? 0 : beyond->second,
+                             static_cast<double>(near) / static_cast<double>(points.size())});
+  }
+  // 5. Triangles that bridge two objects apart.
+  std::vector<std::vector<const GroundTruthFace*>> faces_of(names.size());
+  for (const GroundTruthFace& face : truth.faces) {
+    const auto id = ids.find(name_of[face.id]);
+    if (id != ids.end() && drivable.count(face.id) == 0) faces_of[static_cast<std::size_t>(id->second)].push_back(&face);
+  }
+  PointBins objects(labelled, std::move(faces_of), 0.1);
+  for (std::size_t t = 0; t < result.obstacle_mesh.triangles.size(); ++t) {
+    std::array<Eigen::Vector3d, 3> v;
+    for (std::size_t k = 0; k < 3; ++k) v[k] = result.obstacle_mesh.vertices[static_cast<std::size_t>(result.obstacle_mesh.triangles[t][k])];
+    if (auto bridge = objects.bridge(v, settings.mesh_distance, settings.bridge_gap)) {
+      out.bridging.push_back({t, names[static_cast<std::size_t>(bridge->first)], names[static_cast<std::size_t>(bridge->second)], bridge->gap});
+    }
   }
   return out;
 }

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "navigable/navigable_detail.hpp"
@@ -114,7 +115,7 @@ struct Ball {
 };
 
 // Whether a point other than the vertices lies strictly inside the ball; among the first vertex's
-// neighbours when the ball is small (2 R <= max_edge), else among all three vertices' and, for
+// neighbours when the ball is small (2 R within that vertex's list radius), else among all three vertices' and, for
 // a ball that reaches past them (@p beyond), in every grid column it overlaps (or among all
 // points, for a ball wider than the cloud or than sqrt(n) columns).
 bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t, const Ball& ball, bool small, bool beyond) {
@@ -157,17 +158,37 @@ bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t,
 // The triangles with point i (sorted order) as their first vertex: pairs j < k of i's later
 // neighbours that are neighbours of each other, with no angle below min_angle and an empty
 // diametral ball; stored with their input indices, ascending.
-void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double min_sin, TriangleMesh& mesh) {
+void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double min_sin, std::vector<Candidate>& candidates, TriangleMesh& mesh) {
   const double max_sq = max_edge * max_edge, min_sin_sq = min_sin * min_sin;
+  const bool per_point = !s.reach.empty();
+  // An edge's bound: max_edge, or with per-point reaches the smaller of its ends' (squared).
+  const auto bound_sq = [&](std::uint32_t p, std::uint32_t q) {
+    if (!per_point) return max_sq;
+    const double r = std::min(s.reach[p], s.reach[q]);
+    return r * r;
+  };
+  // The radius a point's neighbour list is complete to (squared).
+  const auto list_sq = [&](std::uint32_t p) {
+    if (!per_point) return max_sq;
+    const double r = std::min(max_edge, 2.0 * s.reach[p]);
+    return r * r;
+  };
+  // i's later neighbours that an edge from i may reach, with their offsets from i.
   const Eigen::Vector3d& a = s.points[i];
+  candidates.clear();
   for (std::uint32_t x = s.begin[i]; x < s.begin[i + 1]; ++x) {
     const std::uint32_t j = s.neighbours[x];
     if (j < i) continue;
-    for (std::uint32_t y = x + 1; y < s.begin[i + 1]; ++y) {
-      const std::uint32_t k = s.neighbours[y];
-      const Eigen::Vector3d ab = s.points[j] - a, ac = s.points[k] - a;
-      const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm(), bc2 = (ac - ab).squaredNorm();
-      if (bc2 > max_sq) continue;
+    const Eigen::Vector3d offset = s.points[j] - a;
+    const double sq = offset.squaredNorm();
+    if (sq <= bound_sq(i, j)) candidates.push_back({j, offset, sq});
+  }
+  for (std::size_t x = 0; x < candidates.size(); ++x) {
+    const auto& [j, ab, ab2] = candidates[x];
+    for (std::size_t y = x + 1; y < candidates.size(); ++y) {
+      const auto& [k, ac, ac2] = candidates[y];
+      const double bc2 = (ac - ab).squaredNorm();
+      if (bc2 > bound_sq(j, k)) continue;
       // Smallest angle from the sides (as delaunay_surface_mesh): sin = 2 area / (two longer
       // sides), compared squared; n = twice the area along the normal.
       std::array<double, 3> sq{ab2, bc2, ac2};
@@ -177,7 +198,8 @@ void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double m
       if (!(area2 >= min_sin_sq * sq[1] * sq[2]) || !(area2 > 0.0)) continue;
       const Eigen::Vector3d to_centre = (ac2 * n.cross(ab) + ab2 * ac.cross(n)) / (2.0 * area2);
       const Ball ball{a + to_centre, to_centre.squaredNorm()};
-      const bool small = 4.0 * ball.radius_sq <= max_sq, beyond = !small && sq[2] > sq[0] + sq[1];  // R <= max_edge / 2; obtuse
+      // R <= half the first vertex's list radius (max_edge, or twice its reach); obtuse.
+      const bool small = 4.0 * ball.radius_sq <= list_sq(i), beyond = !small && sq[2] > sq[0] + sq[1];
       if (ball_holds_a_point(s, {i, j, k}, ball, small, beyond)) continue;
       std::array<std::int32_t, 3> ids{static_cast<std::int32_t>(s.order[i].input), static_cast<std::int32_t>(s.order[j].input),
                                       static_cast<std::int32_t>(s.order[k].input)};
@@ -200,20 +222,62 @@ void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max
     if (!points[i].allFinite()) throw InvalidArgument("obstacle mesh: point " + std::to_string(i) + " is not finite");
 }
 
-TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle, MeshScratch& scratch) {
+// Per point (sorted order), the longest edge it may have: max(min_edge, spacing_ratio x the distance
+// to its nearest neighbour), at most max_edge.
+void spacing_reach(Scratch& s, double max_edge, const SpacingRule& rule) {
+  const auto n = static_cast<std::uint32_t>(s.points.size());
+  s.reach.assign(n, rule.min_edge);
+  for (std::uint32_t m = 0; m < n; ++m) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::uint32_t k = s.begin[m]; k < s.begin[m + 1]; ++k) nearest = std::min(nearest, (s.points[s.neighbours[k]] - s.points[m]).squaredNorm());
+    if (std::isfinite(nearest)) s.reach[m] = std::min(max_edge, std::max(rule.min_edge, rule.spacing_ratio * std::sqrt(nearest)));
+  }
+}
+
+// Each neighbour list cut to twice its point's reach (at most max_edge). Still complete for the
+// ball tests: a triangle kept under the rule has its longest edge L within the reach of its two
+// ends, and its third vertex's reach is at least half of L (the longer of its two edges); a point
+// inside the ball of a non-obtuse triangle is within 0.82 L of a vertex, so within twice that
+// vertex's reach; the small-ball shortcut is taken only for 2 R within the first vertex's list.
+void prune_to_reach(Scratch& s, double max_edge) {
+  const auto n = static_cast<std::uint32_t>(s.points.size());
+  std::size_t out = 0;
+  for (std::uint32_t m = 0; m < n; ++m) {
+    const std::uint32_t b = s.begin[m], e = s.begin[m + 1];
+    s.begin[m] = static_cast<std::uint32_t>(out);
+    const double radius = std::min(max_edge, 2.0 * s.reach[m]), radius_sq = radius * radius;
+    for (std::uint32_t k = b; k < e; ++k) {
+      if ((s.points[s.neighbours[k]] - s.points[m]).squaredNorm() > radius_sq) continue;
+      s.neighbours[out] = s.neighbours[k];
+      for (std::size_t a = 0; a < 3; ++a) s.neighbour_xyz[3 * out + a] = s.neighbour_xyz[3 * k + a];
+      ++out;
+    }
+  }
+  s.begin[n] = static_cast<std::uint32_t>(out);
+  s.neighbours.resize(out);
+  s.neighbour_xyz.resize(3 * out);
+}
+
+TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle, MeshScratch& scratch,
+                                  const SpacingRule& rule) {
   check_mesh_arguments(points, max_edge, min_angle);
   TriangleMesh mesh;
   mesh.vertices = points;
+  scratch.reach.clear();
   if (points.size() < 3) return mesh;
   // 1. Centred points by grid cell (map-frame points may be kilometres from the origin).
   sort_by_cell(points, max_edge, scratch);
-  // 2. Neighbours within the edge bound, duplicates left out.
+  // 2. Neighbours within the edge bound, duplicates left out; the per-point reach of the spacing rule.
   find_neighbours(scratch, max_edge);
   drop_duplicates(scratch);
+  if (rule.spacing_ratio > 0.0) {
+    spacing_reach(scratch, max_edge, rule);
+    prune_to_reach(scratch, max_edge);
+  }
   // 3. The Gabriel triangles, each from its first vertex in cell order.
   const double min_sin = std::sin(min_angle * M_PI / 180.0);
   for (std::uint32_t i = 0; i < scratch.points.size(); ++i)
-    if (!scratch.duplicate[i]) triangles_from(scratch, i, max_edge, min_sin, mesh);
+    if (!scratch.duplicate[i]) triangles_from(scratch, i, max_edge, min_sin, scratch.candidates, mesh);
   return mesh;
 }
 

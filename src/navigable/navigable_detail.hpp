@@ -67,6 +67,14 @@ struct CellPoint {
   std::uint32_t input = 0;  // index in the input
 };
 
+/// A possible second or third vertex of a triangle: its position in sorted order, offset from the
+/// first vertex and squared length.
+struct Candidate {
+  std::uint32_t index = 0;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  double sq = 0.0;
+};
+
 /// The buffers of gabriel_surface_mesh(): the points sorted by grid cell and their neighbours.
 struct MeshScratch {
   std::vector<Eigen::Vector3d> input;               // the obstacle points to mesh (extract_navigable_space)
@@ -80,11 +88,27 @@ struct MeshScratch {
   std::vector<std::uint32_t> begin;                 // CSR: neighbours of m are [begin[m], begin[m + 1])
   std::vector<std::uint32_t> neighbours;            // positions in that order, ascending
   std::vector<double> neighbour_xyz;                // their coordinates, 3 per neighbour
+  std::vector<std::int32_t> group_parent;           // planar obstacle leaves: union-find over their projected cells
+  std::vector<std::int32_t> group_slot;             // ... each root's group
+  std::vector<std::pair<Eigen::Vector3i, Eigen::Vector3i>> group_keys;   // ... the cell-key box of each group
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> group_boxes;  // ... and its box [m]
+  std::vector<double> reach;                        // with a SpacingRule: each point's longest edge [m]
+  std::vector<Candidate> candidates;                // one first vertex's candidates
+  std::vector<Eigen::Vector3d> sparse;              // the points no short triangle holds
+  std::vector<std::int32_t> sparse_index;           // ... their indices in the mesh
 };
 
-/// gabriel_surface_mesh() in the buffers of @p scratch.
+/// An edge bound that grows with the sampling: each point's edges are at most
+/// max(min_edge, spacing_ratio x the distance to its nearest neighbour); spacing_ratio 0: off.
+struct SpacingRule {
+  double spacing_ratio = 0.0;
+  double min_edge = 0.0;  // [m]
+};
+
+/// gabriel_surface_mesh() in the buffers of @p scratch; with a spacing rule, a triangle is kept
+/// only when each edge is within the reach of both its ends (and max_edge).
 [[nodiscard]] TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg,
-                                                MeshScratch& scratch);
+                                                MeshScratch& scratch, const SpacingRule& rule = {});
 /// @throws InvalidArgument for non-finite points, max_edge not > 0 or min_angle_deg outside [0, 60).
 void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg);
 

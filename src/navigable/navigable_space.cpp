@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -102,21 +104,110 @@ PlanarRegion space_region(const Leaves& leaves, const NavigableSpace& space, con
   return region;
 }
 
-// The box of a leaf's cells (their cubes), inside the leaf's cube.
-std::pair<Eigen::Vector3d, Eigen::Vector3d> cells_box(const Leaves& leaves, std::size_t i) {
-  Eigen::Vector3i lo = leaves.cells[leaves.cell_begin[i]].key, hi = lo;
-  for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) {
+// The boxes of the connected groups of a planar leaf's cells (each box of the groups' cubes,
+// inside the leaf's cube): a planar leaf may hold two objects a gap apart (two barrel lids at one
+// height), and one patch over both would bridge them. The cells are grouped in the plane's
+// projection along its dominant axis (8-neighbours; two cells stacked along that axis are one),
+// by one raster pass of union-find.
+void cell_group_boxes(const Leaves& leaves, std::size_t i, navigable_detail::MeshScratch& scratch) {
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes = scratch.group_boxes;
+  boxes.clear();
+  const std::uint32_t begin = leaves.cell_begin[i], end = leaves.cell_end[i];
+  Eigen::Vector3i lo = leaves.cells[begin].key, hi = lo;
+  for (std::uint32_t c = begin; c < end; ++c) {
     lo = lo.cwiseMin(leaves.cells[c].key);
     hi = hi.cwiseMax(leaves.cells[c].key);
   }
-  return {lo.cast<double>() * leaves.resolution, (hi.array() + 1).cast<double>().matrix() * leaves.resolution};
+  // 1. The cells in a dense 2D grid over their box, seen along the normal's dominant axis.
+  Eigen::Index axis = 0;
+  (void)leaves.leaves[i].normal.cwiseAbs().maxCoeff(&axis);
+  const int u = axis == 0 ? 1 : 0, v = axis == 2 ? 1 : 2;
+  const int width = hi[v] - lo[v] + 1, size = (hi[u] - lo[u] + 1) * width;
+  const auto at = [&](const Eigen::Vector3i& k) { return (k[u] - lo[u]) * width + (k[v] - lo[v]); };
+  std::vector<std::int32_t>& parent = scratch.group_parent;
+  parent.assign(static_cast<std::size_t>(size), -1);
+  for (std::uint32_t c = begin; c < end; ++c) parent[static_cast<std::size_t>(at(leaves.cells[c].key))] = at(leaves.cells[c].key);
+  // 2. Union with the occupied neighbours already passed (the row above, the cell before).
+  const auto root = [&](std::int32_t x) {
+    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  for (std::int32_t x = 0; x < size; ++x) {
+    if (parent[static_cast<std::size_t>(x)] < 0) continue;
+    const int row = x / width, col = x % width;
+    for (const auto& [dr, dc] : {std::pair{-1, -1}, std::pair{-1, 0}, std::pair{-1, 1}, std::pair{0, -1}}) {
+      const int r = row + dr, k = col + dc;
+      if (r < 0 || k < 0 || k >= width || parent[static_cast<std::size_t>(r * width + k)] < 0) continue;
+      const std::int32_t a = root(x), b = root(r * width + k);
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  }
+  // 3. The box of each group's cells.
+  std::vector<std::int32_t>& slot = scratch.group_slot;
+  slot.assign(static_cast<std::size_t>(size), -1);
+  std::vector<std::pair<Eigen::Vector3i, Eigen::Vector3i>>& keys = scratch.group_keys;
+  keys.clear();
+  for (std::uint32_t c = begin; c < end; ++c) {
+    const Eigen::Vector3i& k = leaves.cells[c].key;
+    std::int32_t& s = slot[static_cast<std::size_t>(root(at(k)))];
+    if (s < 0) {
+      s = static_cast<std::int32_t>(keys.size());
+      keys.emplace_back(k, k);
+    }
+    keys[static_cast<std::size_t>(s)].first = keys[static_cast<std::size_t>(s)].first.cwiseMin(k);
+    keys[static_cast<std::size_t>(s)].second = keys[static_cast<std::size_t>(s)].second.cwiseMax(k);
+  }
+  for (const auto& [group_lo, group_hi] : keys)
+    boxes.emplace_back(group_lo.cast<double>() * leaves.resolution, (group_hi.array() + 1).cast<double>().matrix() * leaves.resolution);
+}
+
+// Whether a triangle crosses space the rays showed empty: its centroid or an edge's midpoint in a
+// cell at or below one full miss (near misses, cells beside the hits, do not count).
+bool crosses_free_space(const OccupancyMap& map, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const double free_at_most = map.config().prob_miss + 1e-6;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d((a + b + c) / 3.0), Eigen::Vector3d(0.5 * (a + b)), Eigen::Vector3d(0.5 * (b + c)),
+                                   Eigen::Vector3d(0.5 * (a + c))}) {
+    const std::optional<double> probability = map.probability(map.key_at(p));
+    if (probability && *probability <= free_at_most) return true;
+  }
+  return false;
+}
+
+// The points no triangle holds (far, sparse samples: scan lines farther apart than the edge bound)
+// meshed among themselves with edges up to mesh_sparse_max_edge, each at most
+// mesh_sparse_spacing_ratio times the spacing at both its ends (the distance to the nearest other
+// sparse point: the next sample on the scan line), and none across free space; added to @p mesh.
+void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
+                          TriangleMesh& mesh) {
+  // 1. The points that are no triangle's vertex.
+  std::vector<char> held(mesh.vertices.size(), 0);
+  for (const auto& t : mesh.triangles)
+    for (const std::int32_t v : t) held[static_cast<std::size_t>(v)] = 1;
+  std::vector<Eigen::Vector3d>& sparse = scratch.sparse;
+  std::vector<std::int32_t>& index = scratch.sparse_index;
+  sparse.clear();
+  index.clear();
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    if (held[v] != 0) continue;
+    sparse.push_back(mesh.vertices[v]);
+    index.push_back(static_cast<std::int32_t>(v));
+  }
+  if (sparse.size() < 3) return;
+  // 2. Their Gabriel triangles with the long bound and the spacing rule; kept where they cross no free space.
+  const TriangleMesh far = navigable_detail::gabriel_surface_mesh(sparse, config.mesh_sparse_max_edge, config.mesh_min_angle_deg, scratch,
+                                                                  {.spacing_ratio = config.mesh_sparse_spacing_ratio, .min_edge = config.mesh_max_edge});
+  for (const auto& t : far.triangles) {
+    if (crosses_free_space(map, sparse[static_cast<std::size_t>(t[0])], sparse[static_cast<std::size_t>(t[1])], sparse[static_cast<std::size_t>(t[2])])) continue;
+    mesh.triangles.push_back({index[static_cast<std::size_t>(t[0])], index[static_cast<std::size_t>(t[1])], index[static_cast<std::size_t>(t[2])]});
+  }
 }
 
 // Eq. 1 where it is needed: planar obstacle leaves (walls, steep faces, ceilings) are meshed by their
-// plane's cut polygon, clipped to their cells grown by one (a Delaunay triangulation of coplanar points is
-// degenerate and slow); the points of the others (one mean per cell, noise averaged) are meshed by
-// their Gabriel facets (the Delaunay facets delaunay_surface_mesh() keeps, found locally).
-TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
+// plane's cut polygon, clipped to each connected group of their cells grown by half a cell (a
+// Delaunay triangulation of coplanar points is degenerate and slow); the points of the others (one
+// mean per cell, noise averaged) are meshed by their Gabriel facets (the Delaunay facets
+// delaunay_surface_mesh() keeps, found locally), and those no facet holds by add_sparse_triangles().
+TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
                            NavigableSpaceResult& result) {
   std::vector<Eigen::Vector3d>& points = scratch.input;
   points.clear();
@@ -133,22 +224,25 @@ TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& con
       for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) points.push_back(leaves.cells[c].mean);
       continue;
     }
-    // Grown by one cell on every side, so that the patches of two faces meet at the edge between
-    // them (whose cells are not planar) instead of stopping a cell short of it.
-    const double r = leaves.resolution;
-    auto [lo, hi] = cells_box(leaves, i);
-    lo.array() -= r;
-    hi.array() += r;
+    // One patch per connected group of cells, grown by half a cell on every side, so that the
+    // patches of two faces reach into the edge between them (whose cells are not planar) instead of
+    // stopping short of it, and a square patch of a round lid reaches no neighbour a gap away.
+    const double r = 0.5 * leaves.resolution;
     const Eigen::Vector3d corner = leaves.lower_corner(leaf).array() - r;
-    const Polygon3d cut = clip_to_box(cube_plane_cut(corner, leaves.edge(leaf.level) + 2 * r, leaf.normal, leaf.offset), lo, hi);
-    if (cut.size() < 3) continue;
-    ++result.num_obstacle_patches;
-    const auto first = static_cast<std::int32_t>(patches.vertices.size());
-    patches.vertices.insert(patches.vertices.end(), cut.begin(), cut.end());
-    for (std::int32_t k = 1; k + 1 < static_cast<std::int32_t>(cut.size()); ++k) patches.triangles.push_back({first, first + k, first + k + 1});
+    const Polygon3d cube_cut = cube_plane_cut(corner, leaves.edge(leaf.level) + 2 * r, leaf.normal, leaf.offset);
+    cell_group_boxes(leaves, i, scratch);
+    for (auto [lo, hi] : scratch.group_boxes) {
+      const Polygon3d cut = clip_to_box(cube_cut, (lo.array() - r).matrix(), (hi.array() + r).matrix());
+      if (cut.size() < 3) continue;
+      ++result.num_obstacle_patches;
+      const auto first = static_cast<std::int32_t>(patches.vertices.size());
+      patches.vertices.insert(patches.vertices.end(), cut.begin(), cut.end());
+      for (std::int32_t k = 1; k + 1 < static_cast<std::int32_t>(cut.size()); ++k) patches.triangles.push_back({first, first + k, first + k + 1});
+    }
   }
   result.num_obstacle_points = points.size();
   TriangleMesh mesh = navigable_detail::gabriel_surface_mesh(points, config.mesh_max_edge, config.mesh_min_angle_deg, scratch);
+  if (config.mesh_sparse_max_edge > config.mesh_max_edge) add_sparse_triangles(map, config, scratch, mesh);
   const auto offset = static_cast<std::int32_t>(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), patches.vertices.begin(), patches.vertices.end());
   for (const auto& t : patches.triangles) mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
@@ -159,6 +253,7 @@ TriangleMesh obstacle_mesh(const Leaves& leaves, const NavigableSpaceConfig& con
 
 void NavigableSpaceConfig::validate() const {
   map.validate();
+  flying_points.validate();
   require(leaf_levels >= 0 && leaf_levels <= 6, "leaf_levels must be in [0, 6]", leaf_levels);
   require(max_plane_mse > 0.0 && std::isfinite(max_plane_mse), "max_plane_mse must be > 0 m^2", max_plane_mse);
   require(max_cell_distance > 0.0 && std::isfinite(max_cell_distance), "max_cell_distance must be > 0 m", max_cell_distance);
@@ -170,6 +265,9 @@ void NavigableSpaceConfig::validate() const {
   require(min_space_area >= 0.0 && std::isfinite(min_space_area), "min_space_area must be >= 0 m^2", min_space_area);
   require(sparse_obstacle_height >= 0.0 && std::isfinite(sparse_obstacle_height), "sparse_obstacle_height must be >= 0 m", sparse_obstacle_height);
   require(mesh_max_edge > 0.0 && std::isfinite(mesh_max_edge), "mesh_max_edge must be > 0 m", mesh_max_edge);
+  require(mesh_sparse_max_edge >= 0.0 && std::isfinite(mesh_sparse_max_edge), "mesh_sparse_max_edge must be >= 0 m", mesh_sparse_max_edge);
+  require(mesh_sparse_spacing_ratio >= 1.0 && std::isfinite(mesh_sparse_spacing_ratio), "mesh_sparse_spacing_ratio must be >= 1",
+          mesh_sparse_spacing_ratio);
   require(mesh_min_angle_deg >= 0.0 && mesh_min_angle_deg < 60.0, "mesh_min_angle_deg must be in [0, 60)", mesh_min_angle_deg);
   require(hull.alpha_radius > 0.0 && std::isfinite(hull.alpha_radius), "hull.alpha_radius must be > 0 m", hull.alpha_radius);
   require(grid_resolution > 0.0 && std::isfinite(grid_resolution), "grid_resolution must be > 0 m", grid_resolution);
@@ -278,7 +376,7 @@ NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const Navi
   timings["polygons"] = ms_since(stage);
   // 4. Eq. 1: the obstacle mesh over the points of every other leaf.
   stage = Clock::now();
-  result.obstacle_mesh = obstacle_mesh(leaves, config, buffers.mesh_scratch, result);
+  result.obstacle_mesh = obstacle_mesh(map, leaves, config, buffers.mesh_scratch, result);
   timings["mesh"] = ms_since(stage);
   // 5. The 2D traversability grid.
   stage = Clock::now();
@@ -318,7 +416,10 @@ NavigableSpaceUpdate NavigableSpacePipeline::update(const PointCloud& cloud, con
   cloud.check_consistent();
   const auto start = Clock::now();
   // The scan into the map: hits, misses and near misses along each ray.
-  const MapFrameScan scan = to_map_frame(cloud, finite_indices(cloud), T_map_cloud, config_.map.resolution, "navigable space");
+  const std::vector<std::size_t> kept = config_.use_flying_point_filter && cloud.is_organized()
+                                            ? flying_point_filter_indices(cloud, config_.flying_points)
+                                            : finite_indices(cloud);
+  const MapFrameScan scan = to_map_frame(cloud, kept, T_map_cloud, config_.map.resolution, "navigable space");
   if (!scan.points.empty()) (void)map_.insert(scan.points, scan.sensor.cast<float>());
   const double map_ms = ms_since(start);
 

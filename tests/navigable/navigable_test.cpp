@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <set>
 
@@ -353,6 +354,115 @@ TEST(NavigableSpace, BadParametersAreRejected) {
   EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
   const OccupancyMap map(OccupancyMapConfig{.resolution = 0.02});
   EXPECT_THROW((void)extract_navigable_space(map, NavigableSpaceConfig{}), InvalidArgument);  // 2 cm map, 5 cm config
+  config = {};
+  config.mesh_sparse_spacing_ratio = 0.5;
+  EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
+  config = {};
+  config.mesh_sparse_max_edge = NAN;
+  EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
+  config = {};
+  config.flying_points.max_angle_deg = 0.0;
+  EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
+}
+
+// One scan line across a depth jump: a near wall (2 m) then a far one (4 m), with one mixed return
+// at 3 m between them, as a spinning LIDAR gives at an object's edge.
+PointCloud scan_line_with_a_mixed_return() {
+  PointCloud cloud;
+  for (int k = 0; k < 41; ++k) {
+    const double azimuth = (-10.0 + 0.5 * k) * kDeg;
+    const double range = k < 20 ? 2.0 / std::cos(azimuth) : k == 20 ? 3.0 : 4.0 / std::cos(azimuth);
+    cloud.points.emplace_back(static_cast<float>(range * std::cos(azimuth)), static_cast<float>(range * std::sin(azimuth)), 0.0F);
+  }
+  cloud.width = static_cast<std::uint32_t>(cloud.points.size());
+  cloud.height = 1;
+  return cloud;
+}
+
+TEST(NavigableSpace, TheFlyingPointFilterKeepsMixedReturnsOutOfTheMap) {
+  const PointCloud line = scan_line_with_a_mixed_return();
+  PointCloud organized = line;  // two identical rows: an organized scan
+  organized.points.insert(organized.points.end(), line.points.begin(), line.points.end());
+  organized.height = 2;
+  const Eigen::Vector3d mixed = line.points[20].cast<double>();
+  for (const bool filter : {true, false}) {
+    NavigableSpaceConfig config;
+    config.use_flying_point_filter = filter;
+    NavigableSpacePipeline pipeline(config);
+    (void)pipeline.update(organized);
+    EXPECT_EQ(pipeline.map().state_at(mixed) == CellState::kOccupied, !filter) << (filter ? "filtered" : "unfiltered");
+    EXPECT_EQ(pipeline.map().state_at(line.points[5].cast<double>()), CellState::kOccupied) << "the walls stay";
+  }
+}
+
+// Two lids 12 cm apart at one height, in one planar octree leaf (1.6 m), too small together for a
+// space: each gets its own patch, and no triangle reaches from one to the other.
+TEST(NavigableSpace, CoplanarObstaclesAGapApartGetOnePatchEach) {
+  PointCloud cloud;
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  for (double x = 0.205; x < 0.55; x += 0.01)  // 0.35 x 1 m each, x in [0.2, 0.55] and [0.67, 1.02]
+    for (double y = 0.205; y < 1.2; y += 0.01) {
+      cloud.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(0.5 + noise(rng)));
+      cloud.points.emplace_back(static_cast<float>(x + 0.47), static_cast<float>(y), static_cast<float>(0.5 + noise(rng)));
+    }
+  cloud.sensor_pose = Eigen::Translation3d(0.6, 0.6, 2.0) * Eigen::Isometry3d::Identity();
+  cloud.set_unorganized();
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceUpdate update = pipeline.update(cloud);
+  const TriangleMesh& mesh = update.result.obstacle_mesh;
+  EXPECT_TRUE(update.result.spaces.empty()) << "0.7 m^2 of lids are obstacle tops";
+  EXPECT_EQ(update.result.num_obstacle_patches, 2U);
+  ASSERT_FALSE(mesh.triangles.empty());
+  for (const auto& t : mesh.triangles) {
+    const bool first = mesh.vertices[static_cast<std::size_t>(t[0])].x() < 0.61;
+    for (const std::int32_t v : t) EXPECT_EQ(mesh.vertices[static_cast<std::size_t>(v)].x() < 0.61, first) << "a triangle across the gap";
+  }
+}
+
+// A ground-truth face (convex, vertical at x = @p x, y and z in [0, 1]) of object @p object.
+GroundTruthFace wall_face(std::int32_t id, const std::string& object, double x) {
+  return GroundTruthFace{id, object, Eigen::Vector3d::UnitX(), x, {{x, 0, 0}, {x, 1, 0}, {x, 1, 1}, {x, 0, 1}}, false};
+}
+
+TEST(NavigableEvaluation, CountsTrianglesThatBridgeObjectsApartButNotObjectsThatTouch) {
+  // Three walls: box 0 at x = 0, box 1 20 cm behind it, box 2 touching box 0 along its top edge.
+  GroundTruth truth;
+  truth.faces = {wall_face(0, "box 0 side 0", 0.0), wall_face(1, "box 1 side 0", 0.2),
+                 GroundTruthFace{2, "box 2 top", Eigen::Vector3d::UnitZ(), 1.0, {{0, 0, 1}, {0, 1, 1}, {-1, 1, 1}, {-1, 0, 1}}, false}};
+  PointCloud scan;
+  const auto add = [&](double x, double y, double z, std::int32_t label) {
+    scan.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    scan.label.push_back(label);
+  };
+  for (double y = 0.05; y < 1.0; y += 0.1)
+    for (double z = 0.05; z < 0.9; z += 0.1) {  // box 0's points stop 10 cm short of box 2
+      add(0.0, y, z, 0);
+      add(0.2, y, z, 1);
+      add(-z, y, 1.0, 2);
+    }
+  scan.sensor_pose = Eigen::Translation3d(-3.0, 0.5, 0.5) * Eigen::Isometry3d::Identity();
+  scan.set_unorganized();
+  NavigableSpaceResult result;
+  result.obstacle_mesh.vertices = {{0.0, 0.05, 0.05}, {0.0, 0.15, 0.05}, {0.0, 0.05, 0.15},   // on box 0
+                                   {0.2, 0.05, 0.15},                                           // on box 1
+                                   {-0.05, 0.15, 1.0}, {0.0, 0.15, 0.85}};                      // on box 2, box 0
+  result.obstacle_mesh.triangles = {{0, 1, 2}, {0, 1, 3}, {4, 5, 1}};
+  const NavigableEvaluation e = evaluate_navigable(result, truth, {scan});
+  ASSERT_EQ(e.bridging.size(), 1U) << "only the triangle from box 0 to box 1";
+  EXPECT_EQ(e.bridging[0].triangle, 1U);
+  EXPECT_EQ(e.bridging[0].first, "box 0");
+  EXPECT_EQ(e.bridging[0].second, "box 1");
+  EXPECT_NEAR(e.bridging[0].gap, 0.2, 1e-6);
+  // Points beyond max_range are not scored: the map took no hits there.
+  NavigableEvaluationSettings near_only;
+  near_only.max_range = 3.05;
+  const NavigableEvaluation near = evaluate_navigable(result, truth, {scan}, near_only);
+  for (const ObstacleScore& o : near.obstacles) {
+    if (o.name != "box 1") continue;
+    EXPECT_GT(o.beyond_range, 0U);
+    EXPECT_LT(o.points, 90U);
+  }
 }
 
 // The figures on the simulated scenes (ground truth faces and labelled points).
@@ -365,6 +475,7 @@ void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_covera
   const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
   const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, {sim.scans[0].cloud});
   EXPECT_GE(e.coverage, min_coverage) << to_string(scene);
+  EXPECT_TRUE(e.bridging.empty()) << to_string(scene) << ": " << e.bridging.size() << " triangles bridge objects";
   EXPECT_LE(e.on_obstacle + e.over_nothing, 0.01) << to_string(scene);
   for (const ObstacleScore& o : e.obstacles) {
     if (o.points < 300) continue;
@@ -374,6 +485,40 @@ void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_covera
 
 TEST(NavigableSpaceAccuracy, Mixed) { expect_scene_accuracy(SceneKind::kMixed, SensorKind::kSpinningLidar, 0.95); }
 TEST(NavigableSpaceAccuracy, Room) { expect_scene_accuracy(SceneKind::kRoom, SensorKind::kSpinningLidar, 0.95); }
+
+// The street from the HDL-64E: far objects are sampled by scan lines 10-20 cm apart, which the
+// 9 cm triangles cannot join; the sparse pass meshes them without a bridge.
+TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
+  SimulationConfig sim_config;
+  sim_config.scene = SceneKind::kStreet;
+  sim_config.sensor = SensorKind::kVelodyneHdl64;
+  const Simulation sim = simulate(sim_config);
+  NavigableEvaluationSettings settings;
+  NavigableSpaceConfig config;
+  settings.max_range = config.map.max_range;
+  std::map<std::string, double> meshed[2];
+  for (const bool sparse : {false, true}) {
+    config.mesh_sparse_max_edge = sparse ? NavigableSpaceConfig{}.mesh_sparse_max_edge : 0.0;
+    NavigableSpacePipeline pipeline(config);
+    const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
+    const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, {sim.scans[0].cloud}, settings);
+    EXPECT_GE(e.coverage, 0.95);
+    EXPECT_LE(e.on_obstacle + e.over_nothing, 0.01);
+    EXPECT_TRUE(e.bridging.empty()) << e.bridging.size() << " triangles bridge objects, e.g. " << e.bridging[0].first << " - "
+                                    << e.bridging[0].second;
+    for (const ObstacleScore& o : e.obstacles) meshed[sparse ? 1 : 0][o.name] = o.within_distance;
+  }
+  // Trees (canopies 15-20 m away) and the far cars: from next to nothing to most of their points.
+  for (const std::string name : {"tree north 0", "tree south 0", "car north 1", "car south 1"}) {
+    ASSERT_EQ(meshed[1].count(name), 1U) << name;
+    EXPECT_LT(meshed[0][name], 0.45) << name;
+    EXPECT_GT(meshed[1][name], 0.85) << name;
+  }
+  // Near objects stay as meshed as they were.
+  for (const std::string name : {"building north 1", "building south 1", "car north 0", "pole north 0", "end wall west"}) {
+    EXPECT_GE(meshed[1][name], 0.95) << name;
+  }
+}
 
 // Scans with poses accumulate in the one map: three poses along the mixed scene's path cover more of
 // the drivable area than the first alone, with the same accuracy.
