@@ -91,6 +91,7 @@ struct MeshScratch {
   std::vector<std::int32_t> group_parent;           // planar obstacle leaves: union-find over their projected cells
   std::vector<std::int32_t> group_slot;             // ... each root's group
   std::vector<std::pair<Eigen::Vector3i, Eigen::Vector3i>> group_keys;   // ... the cell-key box of each group
+  std::vector<std::int32_t> group_joined;           // ... groups joined across gaps not seen free
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> group_boxes;  // ... and its box [m]
   std::vector<double> reach;                        // with a SpacingRule: each point's longest edge [m]
   std::vector<Candidate> candidates;                // one first vertex's candidates

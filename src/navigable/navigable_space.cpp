@@ -104,12 +104,37 @@ PlanarRegion space_region(const Leaves& leaves, const NavigableSpace& space, con
   return region;
 }
 
-// The boxes of the connected groups of a planar leaf's cells (each box of the groups' cubes,
-// inside the leaf's cube): a planar leaf may hold two objects a gap apart (two barrel lids at one
-// height), and one patch over both would bridge them. The cells are grouped in the plane's
-// projection along its dominant axis (8-neighbours; two cells stacked along that axis are one),
-// by one raster pass of union-find.
-void cell_group_boxes(const Leaves& leaves, std::size_t i, navigable_detail::MeshScratch& scratch) {
+// Whether the rays showed the cell at p empty: at or below one full miss (near misses, cells beside
+// the hits, do not count).
+bool seen_free(const OccupancyMap& map, const Eigen::Vector3d& p) {
+  const std::optional<double> probability = map.probability(map.key_at(p));
+  return probability && *probability <= map.config().prob_miss + 1e-6;
+}
+
+// Whether a triangle crosses space the rays showed empty: its centroid or an edge's midpoint.
+bool crosses_free_space(const OccupancyMap& map, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d((a + b + c) / 3.0), Eigen::Vector3d(0.5 * (a + b)), Eigen::Vector3d(0.5 * (b + c)),
+                                   Eigen::Vector3d(0.5 * (a + c))})
+    if (seen_free(map, p)) return true;
+  return false;
+}
+
+// The middle of the gap between two runs of cells [lo1, hi1] and [lo2, hi2] (cell units), or of
+// their overlap.
+double gap_middle(int lo1, int hi1, int lo2, int hi2) {
+  if (hi1 < lo2) return 0.5 * (hi1 + 1 + lo2);
+  if (hi2 < lo1) return 0.5 * (hi2 + 1 + lo1);
+  return 0.5 * (std::max(lo1, lo2) + std::min(hi1, hi2) + 1);
+}
+
+// The boxes of the groups of a planar leaf's cells that free space separates (each box of the
+// groups' cubes, inside the leaf's cube): a planar leaf may hold two objects a gap apart (two
+// barrel lids at one height), and one patch over both would bridge them. The cells are grouped in
+// the plane's projection along its dominant axis (8-neighbours; two cells stacked along that axis
+// are one) by one raster pass of union-find; two groups stay apart only where the rays saw the
+// middle of the gap between them free (far scan lines on one facade have unknown cells between
+// them, two lids free space).
+void cell_group_boxes(const OccupancyMap& map, const Leaves& leaves, std::size_t i, navigable_detail::MeshScratch& scratch) {
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes = scratch.group_boxes;
   boxes.clear();
   const std::uint32_t begin = leaves.cell_begin[i], end = leaves.cell_end[i];
@@ -126,20 +151,32 @@ void cell_group_boxes(const Leaves& leaves, std::size_t i, navigable_detail::Mes
   const auto at = [&](const Eigen::Vector3i& k) { return (k[u] - lo[u]) * width + (k[v] - lo[v]); };
   std::vector<std::int32_t>& parent = scratch.group_parent;
   parent.assign(static_cast<std::size_t>(size), -1);
-  for (std::uint32_t c = begin; c < end; ++c) parent[static_cast<std::size_t>(at(leaves.cells[c].key))] = at(leaves.cells[c].key);
+  std::int32_t filled = 0;
+  for (std::uint32_t c = begin; c < end; ++c) {
+    std::int32_t& p = parent[static_cast<std::size_t>(at(leaves.cells[c].key))];
+    filled += p < 0 ? 1 : 0;
+    p = at(leaves.cells[c].key);
+  }
+  if (filled == size) {  // every projected cell holds one: a single group (a wall seen up close)
+    boxes.emplace_back(lo.cast<double>() * leaves.resolution, (hi.array() + 1).cast<double>().matrix() * leaves.resolution);
+    return;
+  }
   // 2. Union with the occupied neighbours already passed (the row above, the cell before).
   const auto root = [&](std::int32_t x) {
     while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
     return x;
   };
-  for (std::int32_t x = 0; x < size; ++x) {
-    if (parent[static_cast<std::size_t>(x)] < 0) continue;
-    const int row = x / width, col = x % width;
-    for (const auto& [dr, dc] : {std::pair{-1, -1}, std::pair{-1, 0}, std::pair{-1, 1}, std::pair{0, -1}}) {
-      const int r = row + dr, k = col + dc;
-      if (r < 0 || k < 0 || k >= width || parent[static_cast<std::size_t>(r * width + k)] < 0) continue;
-      const std::int32_t a = root(x), b = root(r * width + k);
-      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  const int rows = size / width;
+  for (int row = 0; row < rows; ++row) {
+    for (int col = 0; col < width; ++col) {
+      const std::int32_t x = row * width + col;
+      if (parent[static_cast<std::size_t>(x)] < 0) continue;
+      for (const auto& [dr, dc] : {std::pair{-1, -1}, std::pair{-1, 0}, std::pair{-1, 1}, std::pair{0, -1}}) {
+        const int r = row + dr, k = col + dc;
+        if (r < 0 || k < 0 || k >= width || parent[static_cast<std::size_t>(r * width + k)] < 0) continue;
+        const std::int32_t a = root(x), b = root(r * width + k);
+        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+      }
     }
   }
   // 3. The box of each group's cells.
@@ -157,20 +194,35 @@ void cell_group_boxes(const Leaves& leaves, std::size_t i, navigable_detail::Mes
     keys[static_cast<std::size_t>(s)].first = keys[static_cast<std::size_t>(s)].first.cwiseMin(k);
     keys[static_cast<std::size_t>(s)].second = keys[static_cast<std::size_t>(s)].second.cwiseMax(k);
   }
-  for (const auto& [group_lo, group_hi] : keys)
-    boxes.emplace_back(group_lo.cast<double>() * leaves.resolution, (group_hi.array() + 1).cast<double>().matrix() * leaves.resolution);
-}
-
-// Whether a triangle crosses space the rays showed empty: its centroid or an edge's midpoint in a
-// cell at or below one full miss (near misses, cells beside the hits, do not count).
-bool crosses_free_space(const OccupancyMap& map, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const double free_at_most = map.config().prob_miss + 1e-6;
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d((a + b + c) / 3.0), Eigen::Vector3d(0.5 * (a + b)), Eigen::Vector3d(0.5 * (b + c)),
-                                   Eigen::Vector3d(0.5 * (a + c))}) {
-    const std::optional<double> probability = map.probability(map.key_at(p));
-    if (probability && *probability <= free_at_most) return true;
+  // 4. Groups joined unless the middle of the gap between their boxes, on the plane, was seen free.
+  const NavigableLeaf& leaf = leaves.leaves[i];
+  std::vector<std::int32_t>& joined = scratch.group_joined;
+  joined.resize(keys.size());
+  for (std::size_t g = 0; g < keys.size(); ++g) joined[g] = static_cast<std::int32_t>(g);
+  const auto group_root = [&](std::int32_t g) {
+    while (joined[static_cast<std::size_t>(g)] != g) g = joined[static_cast<std::size_t>(g)];
+    return g;
+  };
+  for (std::size_t a = 0; a < keys.size(); ++a) {
+    for (std::size_t b = a + 1; b < keys.size(); ++b) {
+      const std::int32_t ra = group_root(static_cast<std::int32_t>(a)), rb = group_root(static_cast<std::int32_t>(b));
+      if (ra == rb) continue;
+      Eigen::Vector3d middle;
+      for (const int w : {u, v}) middle[w] = leaves.resolution * gap_middle(keys[a].first[w], keys[a].second[w], keys[b].first[w], keys[b].second[w]);
+      middle[axis] = (leaf.offset - leaf.normal[u] * middle[u] - leaf.normal[v] * middle[v]) / leaf.normal[axis];
+      if (!seen_free(map, middle)) joined[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+    }
   }
-  return false;
+  for (std::size_t g = 0; g < keys.size(); ++g) {
+    const auto r = static_cast<std::size_t>(group_root(static_cast<std::int32_t>(g)));
+    if (r == g) continue;
+    keys[r].first = keys[r].first.cwiseMin(keys[g].first);
+    keys[r].second = keys[r].second.cwiseMax(keys[g].second);
+  }
+  for (std::size_t g = 0; g < keys.size(); ++g) {
+    if (joined[g] != static_cast<std::int32_t>(g)) continue;
+    boxes.emplace_back(keys[g].first.cast<double>() * leaves.resolution, (keys[g].second.array() + 1).cast<double>().matrix() * leaves.resolution);
+  }
 }
 
 // The points no triangle holds (far, sparse samples: scan lines farther apart than the edge bound)
@@ -179,10 +231,18 @@ bool crosses_free_space(const OccupancyMap& map, const Eigen::Vector3d& a, const
 // sparse point: the next sample on the scan line), and none across free space; added to @p mesh.
 void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
                           TriangleMesh& mesh) {
-  // 1. The points that are no triangle's vertex.
+  // 1. The points that are no triangle's vertex and have no other point within the spacing that
+  //    only allows short edges (the first pass's neighbour lists, still in the scratch, tell):
+  //    those lie beside the mesh, not on a far scan line.
   std::vector<char> held(mesh.vertices.size(), 0);
   for (const auto& t : mesh.triangles)
     for (const std::int32_t v : t) held[static_cast<std::size_t>(v)] = 1;
+  const double close = config.mesh_max_edge / config.mesh_sparse_spacing_ratio;
+  for (std::size_t m = 0; m + 1 < scratch.begin.size(); ++m) {
+    char& h = held[scratch.order[m].input];
+    for (std::uint32_t k = scratch.begin[m]; k < scratch.begin[m + 1] && h == 0; ++k)
+      if ((scratch.points[scratch.neighbours[k]] - scratch.points[m]).squaredNorm() <= close * close) h = 1;
+  }
   std::vector<Eigen::Vector3d>& sparse = scratch.sparse;
   std::vector<std::int32_t>& index = scratch.sparse_index;
   sparse.clear();
@@ -196,8 +256,13 @@ void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& c
   // 2. Their Gabriel triangles with the long bound and the spacing rule; kept where they cross no free space.
   const TriangleMesh far = navigable_detail::gabriel_surface_mesh(sparse, config.mesh_sparse_max_edge, config.mesh_min_angle_deg, scratch,
                                                                   {.spacing_ratio = config.mesh_sparse_spacing_ratio, .min_edge = config.mesh_max_edge});
+  const double short_sq = config.mesh_max_edge * config.mesh_max_edge;
   for (const auto& t : far.triangles) {
-    if (crosses_free_space(map, sparse[static_cast<std::size_t>(t[0])], sparse[static_cast<std::size_t>(t[1])], sparse[static_cast<std::size_t>(t[2])])) continue;
+    const Eigen::Vector3d& a = sparse[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3d& b = sparse[static_cast<std::size_t>(t[1])];
+    const Eigen::Vector3d& c = sparse[static_cast<std::size_t>(t[2])];
+    const bool long_edge = (b - a).squaredNorm() > short_sq || (c - b).squaredNorm() > short_sq || (a - c).squaredNorm() > short_sq;
+    if (long_edge && crosses_free_space(map, a, b, c)) continue;
     mesh.triangles.push_back({index[static_cast<std::size_t>(t[0])], index[static_cast<std::size_t>(t[1])], index[static_cast<std::size_t>(t[2])]});
   }
 }
@@ -230,7 +295,7 @@ TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const 
     const double r = 0.5 * leaves.resolution;
     const Eigen::Vector3d corner = leaves.lower_corner(leaf).array() - r;
     const Polygon3d cube_cut = cube_plane_cut(corner, leaves.edge(leaf.level) + 2 * r, leaf.normal, leaf.offset);
-    cell_group_boxes(leaves, i, scratch);
+    cell_group_boxes(map, leaves, i, scratch);
     for (auto [lo, hi] : scratch.group_boxes) {
       const Polygon3d cut = clip_to_box(cube_cut, (lo.array() - r).matrix(), (hi.array() + r).matrix());
       if (cut.size() < 3) continue;

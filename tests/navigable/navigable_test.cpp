@@ -396,27 +396,44 @@ TEST(NavigableSpace, TheFlyingPointFilterKeepsMixedReturnsOutOfTheMap) {
 }
 
 // Two lids 12 cm apart at one height, in one planar octree leaf (1.6 m), too small together for a
-// space: each gets its own patch, and no triangle reaches from one to the other.
-TEST(NavigableSpace, CoplanarObstaclesAGapApartGetOnePatchEach) {
-  PointCloud cloud;
-  std::mt19937 rng(4);
-  std::normal_distribution<double> noise(0.0, 0.002);
-  for (double x = 0.205; x < 0.55; x += 0.01)  // 0.35 x 1 m each, x in [0.2, 0.55] and [0.67, 1.02]
-    for (double y = 0.205; y < 1.2; y += 0.01) {
-      cloud.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(0.5 + noise(rng)));
-      cloud.points.emplace_back(static_cast<float>(x + 0.47), static_cast<float>(y), static_cast<float>(0.5 + noise(rng)));
+// space, above a floor the sensor sees through the gap: each lid gets its own patch, and no
+// triangle reaches from one to the other. Without the floor, nothing shows the gap free (as between
+// a facade's far scan lines): one patch.
+TEST(NavigableSpace, CoplanarObstaclesGetOnePatchEachWhereTheGapBetweenThemWasSeenFree) {
+  for (const bool floor : {true, false}) {
+    PointCloud cloud;
+    std::mt19937 rng(4);
+    std::normal_distribution<double> noise(0.0, 0.002);
+    const auto add = [&](double x, double y, double z) {
+      cloud.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z + noise(rng)));
+    };
+    for (double x = 0.205; x < 0.55; x += 0.01)  // 0.35 x 1 m each, x in [0.2, 0.55] and [0.67, 1.02]
+      for (double y = 0.205; y < 1.2; y += 0.01) {
+        add(x, y, 0.5);
+        add(x + 0.47, y, 0.5);
+      }
+    for (double x = 0.555; floor && x < 0.67; x += 0.01)
+      for (double y = 0.205; y < 1.2; y += 0.01) add(x, y, -1.7);
+    cloud.sensor_pose = Eigen::Translation3d(0.61, 0.7, 2.0) * Eigen::Isometry3d::Identity();
+    cloud.set_unorganized();
+    NavigableSpacePipeline pipeline;
+    const NavigableSpaceUpdate update = pipeline.update(cloud);
+    const TriangleMesh& mesh = update.result.obstacle_mesh;
+    EXPECT_TRUE(update.result.spaces.empty()) << "0.7 m^2 of lids are obstacle tops";
+    ASSERT_FALSE(mesh.triangles.empty());
+    std::size_t across = 0;
+    for (const auto& t : mesh.triangles) {
+      const Eigen::Vector3d& first = mesh.vertices[static_cast<std::size_t>(t[0])];
+      if (std::abs(first.z() - 0.5) > 0.05) continue;  // the floor strip
+      for (const std::int32_t v : t) across += (mesh.vertices[static_cast<std::size_t>(v)].x() < 0.61) != (first.x() < 0.61) ? 1 : 0;
     }
-  cloud.sensor_pose = Eigen::Translation3d(0.6, 0.6, 2.0) * Eigen::Isometry3d::Identity();
-  cloud.set_unorganized();
-  NavigableSpacePipeline pipeline;
-  const NavigableSpaceUpdate update = pipeline.update(cloud);
-  const TriangleMesh& mesh = update.result.obstacle_mesh;
-  EXPECT_TRUE(update.result.spaces.empty()) << "0.7 m^2 of lids are obstacle tops";
-  EXPECT_EQ(update.result.num_obstacle_patches, 2U);
-  ASSERT_FALSE(mesh.triangles.empty());
-  for (const auto& t : mesh.triangles) {
-    const bool first = mesh.vertices[static_cast<std::size_t>(t[0])].x() < 0.61;
-    for (const std::int32_t v : t) EXPECT_EQ(mesh.vertices[static_cast<std::size_t>(v)].x() < 0.61, first) << "a triangle across the gap";
+    if (floor) {
+      EXPECT_EQ(across, 0U) << "a triangle across the gap";
+      EXPECT_EQ(update.result.num_obstacle_patches, 2U);
+    } else {
+      EXPECT_GT(across, 0U) << "one patch over both";
+      EXPECT_EQ(update.result.num_obstacle_patches, 1U);
+    }
   }
 }
 
