@@ -69,7 +69,8 @@ struct NavigableSpaceConfig {
   double min_space_area = 1.0;
   /// Sparse leaves whose points reach this far above their lowest point (a pole seen by one scan
   /// line), or stand this high above the navigable ground around them (a facade's scan line), are
-  /// obstacles; the others that no navigable neighbour explains stay unknown [m].
+  /// obstacles, as are those touching a non-sparse obstacle leaf (a kerb's foot); the others that no
+  /// navigable neighbour explains stay unknown [m].
   double sparse_obstacle_height = 0.1;
   double mesh_max_edge = 0.09;      ///< Obstacle-mesh triangles with a longer edge are dropped [m] (< 10 cm: no bridges between objects).
   /// Obstacle points that no triangle holds (samples farther apart than mesh_max_edge: a car or a
@@ -95,7 +96,7 @@ struct NavigableSpaceConfig {
 /// What a leaf is.
 enum class LeafClass : std::uint8_t {
   kNavigable,     ///< Planar, within the slope limit, in a navigable space.
-  kObstacle,      ///< Non-planar at the finest level, steep or facing down, too small a space, or a tall sparse leaf.
+  kObstacle,      ///< Non-planar at the finest level, steep or facing down, too small a space, or a sparse leaf that is tall or touches one of these.
   kUnknown,       ///< Sparse (too few points, or a line) and explained by no navigable neighbour.
 };
 

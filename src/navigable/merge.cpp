@@ -275,12 +275,23 @@ std::vector<NavigableSpace> form_spaces(Merge& m, std::vector<Polygon3d>& patche
 }
 
 // Final classes: space leaves are navigable (with their patches); planar leaves of small spaces are
-// obstacles; sparse leaves left over are obstacles when they reach up (a pole's scan line), else unknown.
+// obstacles; sparse leaves left over are obstacles when they reach up (a pole's scan line) or touch
+// a non-sparse obstacle leaf (the foot of a kerb or a wall, below the height test), else unknown.
 void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vector<std::int32_t>& space_of_root, std::vector<NavigableSpace>& spaces) {
   auto& all = m.leaves.leaves;
   GroundBlocks ground;
   for (std::size_t i = 0; i < all.size(); ++i)
     if (m.navigable[i] && space_of_root[static_cast<std::size_t>(m.root(i))] >= 0) ground.add(all[i].mean);
+  // A leaf of its size or larger that touches it and is an obstacle (not sparse, in no space).
+  const LeafIndex index(m.leaves);
+  std::vector<std::int32_t> touching;
+  const auto touches_obstacle = [&](std::size_t i) {
+    index.touching(m.leaves, static_cast<std::int32_t>(i), touching);
+    return std::any_of(touching.begin(), touching.end(), [&](std::int32_t j) {
+      const auto k = static_cast<std::size_t>(j);
+      return !all[k].sparse && !(m.navigable[k] && space_of_root[static_cast<std::size_t>(m.root(k))] >= 0);
+    });
+  };
   for (std::size_t i = 0; i < all.size(); ++i) {
     NavigableLeaf& leaf = all[i];
     const std::int32_t space = m.navigable[i] ? space_of_root[static_cast<std::size_t>(m.root(i))] : -1;
@@ -290,7 +301,8 @@ void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vecto
       spaces[static_cast<std::size_t>(space)].leaves.push_back(static_cast<std::int32_t>(i));
       spaces[static_cast<std::size_t>(space)].patches.push_back(std::move(patches[i]));
     } else if (leaf.sparse) {
-      leaf.cls = sparse_obstacle(m.leaves, i, ground, m.config.sparse_obstacle_height) ? LeafClass::kObstacle : LeafClass::kUnknown;
+      const bool obstacle = sparse_obstacle(m.leaves, i, ground, m.config.sparse_obstacle_height) || touches_obstacle(i);
+      leaf.cls = obstacle ? LeafClass::kObstacle : LeafClass::kUnknown;
     } else {
       leaf.cls = LeafClass::kObstacle;
     }

@@ -531,6 +531,9 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
     EXPECT_LT(meshed[0][name], 0.45) << name;
     EXPECT_GT(meshed[1][name], 0.85) << name;
   }
+  // The kerbs' feet (sparse leaves beside the kerbs' obstacle leaves, below the height test) are
+  // obstacles and meshed too.
+  for (const std::string name : {"kerb north", "kerb south"}) EXPECT_GE(meshed[1][name], 0.9) << name;
   // Near objects stay as meshed as they were.
   for (const std::string name : {"building north 1", "building south 1", "car north 0", "pole north 0", "end wall west"}) {
     EXPECT_GE(meshed[1][name], 0.95) << name;
