@@ -117,7 +117,9 @@ Scored timed_and_scored(NavigableSpaceResult result, const Simulation& sim, Mesh
   const auto start = std::chrono::steady_clock::now();
   result.obstacle_mesh = mesher();
   const double ms = ms_since(start);
-  return {ms, meshed_fraction(evaluate_navigable(result, sim.truth, {sim.scans[0].cloud}))};
+  NavigableEvaluationSettings settings;
+  settings.max_range = g_config.map.max_range;
+  return {ms, meshed_fraction(evaluate_navigable(result, sim.truth, {sim.scans[0].cloud}, settings))};
 }
 
 // The mesh of @p triangulated (on the first vertices of @p pipeline_mesh) plus the pipeline's patches.
