@@ -68,6 +68,7 @@ nlohmann::ordered_json to_json(const EvaluateOptions& options, const Simulation&
   out["settings"] = {{"sample_spacing", s.sample_spacing},     {"max_face_distance", s.max_face_distance},
                      {"outline_tolerance", s.outline_tolerance}, {"ground_id", s.ground_id},
                      {"min_face_points", s.min_face_points},     {"min_majority", s.min_majority},
+                     {"joined_face_angle_deg", s.joined_face_angle_deg}, {"joined_face_distance", s.joined_face_distance},
                      {"observed_region", box_json(s.observed_region)}};
   out["num_regions"] = e.num_regions;
   out["polygon_area"] = e.polygon_area;
@@ -78,6 +79,7 @@ nlohmann::ordered_json to_json(const EvaluateOptions& options, const Simulation&
   out["scored_steppable_faces"] = e.scored_steppable_faces;
   out["median_normal_error_deg"] = e.median_normal_error_deg;
   out["regions_spanning_two_faces"] = e.regions_spanning_two_faces;
+  out["regions_on_joined_faces"] = e.regions_on_joined_faces;
   out["faces_split"] = e.faces_split;
   out["faces"] = nlohmann::ordered_json::array();
   for (const FaceScore& face : e.faces) {
@@ -102,10 +104,10 @@ void print_text(const Simulation& simulation, std::size_t points, const RegionEv
                 "  over nothing:               %.4f\n"
                 "  steppable coverage:         %.4f (mean over %d faces)\n"
                 "  median normal error:        %.3f deg\n"
-                "  regions spanning two faces: %d\n"
+                "  regions spanning two faces: %d (and %d on two faces of one surface)\n"
                 "  faces split:                %d\n",
                 e.polygon_area, e.off_ground_area, e.off_ground_on_true_face, e.over_nothing, e.mean_steppable_coverage,
-                e.scored_steppable_faces, e.median_normal_error_deg, e.regions_spanning_two_faces, e.faces_split);
+                e.scored_steppable_faces, e.median_normal_error_deg, e.regions_spanning_two_faces, e.regions_on_joined_faces, e.faces_split);
   std::cout << line;
   for (const FaceScore& face : e.faces) {
     const GroundTruthFace* truth = simulation.truth.find_face(face.face_id);

@@ -34,7 +34,8 @@ void print_line(const std::string& method, SceneKind scene, const RegionEvaluati
   std::cout << method << " " << to_string(scene) << ": " << e.num_regions << " regions, off-ground on true face "
             << e.off_ground_on_true_face << ", over nothing " << e.over_nothing << ", steppable coverage "
             << e.mean_steppable_coverage << " over " << e.scored_steppable_faces << " faces, median normal error "
-            << e.median_normal_error_deg << " deg, spanning " << e.regions_spanning_two_faces << ", split " << e.faces_split
+            << e.median_normal_error_deg << " deg, spanning " << e.regions_spanning_two_faces << " (+" << e.regions_on_joined_faces
+            << " on one surface), split " << e.faces_split
             << "  (" << static_cast<int>(ms) << " ms)\n";
 }
 

@@ -24,6 +24,11 @@ struct RegionEvaluationSettings {
   std::int32_t ground_id = 0;       ///< The ground face: excluded from the off-ground figures.
   int min_face_points = 100;        ///< Faces with fewer observed points are not scored for coverage/splits.
   double min_majority = 0.8;        ///< A region spans two faces when its top face (or non-planar object) holds less than this.
+  /// ... unless its two top faces are one continuous surface (coplanar within this angle [deg] and
+  /// joined_face_distance, outlines within joined_face_distance of each other: two faces of one wall)
+  /// and hold min_majority together: no sensor can tell them apart.
+  double joined_face_angle_deg = 1.0;
+  double joined_face_distance = 0.01;  ///< [m]
   /// Where the pipeline was asked to map (its bounding-box filter): only face points inside count as
   /// observed, for coverage and for min_face_points. Empty (the default) = everywhere.
   Eigen::AlignedBox3d observed_region;
@@ -60,11 +65,13 @@ struct RegionEvaluation {
   double mean_steppable_coverage = 0.0;     ///< Mean over scored steppable faces of covered observed area.
   int scored_steppable_faces = 0;
   double median_normal_error_deg = 0.0;     ///< Off-ground regions vs their majority face.
-  int regions_spanning_two_faces = 0;       ///< Majority face holds < min_majority of the labelled points.
+  int regions_spanning_two_faces = 0;       ///< Majority face holds < min_majority of the labelled points (two faces apart).
+  int regions_on_joined_faces = 0;          ///< ... but with the second face it holds min_majority, and they join (one surface).
   int faces_split = 0;                      ///< Scored steppable faces that are the majority face of >= 2 regions.
   int num_regions = 0;
   std::vector<FaceScore> faces;             ///< One per scored steppable face, in ground-truth order.
   std::vector<SpanningRegion> spanning;     ///< The regions counted in regions_spanning_two_faces.
+  std::vector<SpanningRegion> on_joined_faces;  ///< The regions counted in regions_on_joined_faces.
 };
 
 /// Scores @p regions (in the world frame) found in @p clouds with per-point @p labels (the region id

@@ -74,8 +74,10 @@ struct NavigableSpaceConfig {
   double sparse_obstacle_height = 0.1;
   double mesh_max_edge = 0.09;      ///< Obstacle-mesh triangles with a longer edge are dropped [m] (< 10 cm: no bridges between objects).
   /// Obstacle points that no triangle holds (samples farther apart than mesh_max_edge: a car or a
-  /// facade 20 m away, between scan lines) are meshed among themselves with edges up to this [m];
-  /// <= mesh_max_edge: off. Such a triangle never crosses a cell the rays showed free.
+  /// facade 20 m away, between scan lines), and that have no other obstacle point within
+  /// mesh_max_edge / mesh_sparse_spacing_ratio, are meshed among themselves with edges up to this
+  /// [m]; <= mesh_max_edge: off. Such a triangle with an edge over mesh_max_edge never crosses a
+  /// cell the rays showed free (probability at or below one miss).
   double mesh_sparse_max_edge = 0.35;
   /// ... and each of its edges is at most this many times the spacing at both its ends (the distance
   /// to the nearest other such point, the next sample on its scan line), so the bound grows with

@@ -6,6 +6,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "evaluation/face_geometry.hpp"
 #include "planemap/concave_hull.hpp"
 #include "planemap/plane_frame.hpp"
 #include "planemap/polygon.hpp"
@@ -65,6 +66,7 @@ struct RegionTruth {
   double majority_fraction = 0.0;
   bool ground = false;
   std::array<LabelShare, 2> largest{};  // the two largest labels of its points (any label, -1 too)
+  std::size_t total = 0;                // its labelled points
 };
 
 // Which true face the region's points mostly lie on (the simulator labels every point). The
@@ -96,6 +98,7 @@ std::map<std::int32_t, RegionTruth> match_regions(const std::vector<PointCloud>&
       }
     }
     match.majority_fraction = total ? static_cast<double>(best) / static_cast<double>(total) : 0.0;
+    match.total = total;
     match.ground = match.majority_face == ground_id;
     matches[region] = match;
   }
@@ -154,6 +157,17 @@ class ObjectPoints {
   std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> cells_;
 };
 
+// Whether a region's two largest labels are two faces of one continuous surface that together hold
+// min_majority of its points.
+bool on_one_surface(const RegionTruth& match, const GroundTruth& truth, const RegionEvaluationSettings& settings) {
+  const GroundTruthFace* first = truth.find_face(match.largest[0].label);
+  const GroundTruthFace* second = truth.find_face(match.largest[1].label);
+  if (first == nullptr || second == nullptr) return false;
+  const auto together = static_cast<double>(match.largest[0].points + match.largest[1].points);
+  if (together < settings.min_majority * static_cast<double>(match.total)) return false;
+  return evaluation_detail::faces_join(*first, *second, settings.joined_face_angle_deg, settings.joined_face_distance);
+}
+
 double median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
@@ -181,8 +195,13 @@ RegionEvaluation evaluate_regions(const RegionsDocument& regions, const std::vec
     const auto it = matches.find(region.id);
     const RegionTruth match = it == matches.end() ? RegionTruth{} : it->second;
     if (match.majority_fraction < settings.min_majority) {
-      ++out.regions_spanning_two_faces;
-      out.spanning.push_back({region.id, match.largest});
+      if (on_one_surface(match, truth, settings)) {
+        ++out.regions_on_joined_faces;
+        out.on_joined_faces.push_back({region.id, match.largest});
+      } else {
+        ++out.regions_spanning_two_faces;
+        out.spanning.push_back({region.id, match.largest});
+      }
     }
     if (!match.ground && match.majority_face >= 0) {
       const double cos = std::abs(region.normal.dot(truth.find_face(match.majority_face)->normal));

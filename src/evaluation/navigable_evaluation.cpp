@@ -14,8 +14,13 @@
 #include <unordered_set>
 #include <utility>
 
+#include "evaluation/face_geometry.hpp"
+
 namespace planemap {
 namespace {
+
+using evaluation_detail::outline_samples;
+using evaluation_detail::point_polygon_distance;
 
 std::uint64_t key2(std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x + (1LL << 31)) << 32) | static_cast<std::uint64_t>(y + (1LL << 31)); }
 std::uint64_t key3(std::int64_t x, std::int64_t y, std::int64_t z) {
@@ -147,40 +152,6 @@ class FaceBins {
   std::unordered_map<std::uint64_t, std::vector<std::int32_t>> bins_;
 };
 
-// Distance from p to a convex planar polygon (its outline in order, either orientation).
-double point_polygon_distance(const Eigen::Vector3d& p, const GroundTruthFace& face) {
-  const std::vector<Eigen::Vector3d>& v = face.outline;
-  const Eigen::Vector3d n = face.normal.normalized();
-  const double height = n.dot(p) - face.offset;
-  const Eigen::Vector3d q = p - height * n;  // p in the face's plane
-  int sign = 0;
-  bool inside = v.size() >= 3;
-  double edge = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    const Eigen::Vector3d& a = v[k];
-    const Eigen::Vector3d& b = v[(k + 1) % v.size()];
-    const double side = n.dot((b - a).cross(q - a));
-    if (side != 0.0) {
-      const int s = side > 0.0 ? 1 : -1;
-      if (sign != 0 && s != sign) inside = false;
-      sign = s;
-    }
-    const double t = std::clamp((p - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-18), 0.0, 1.0);
-    edge = std::min(edge, (p - (a + t * (b - a))).norm());
-  }
-  return inside ? std::abs(height) : edge;
-}
-
-// Points every @p step along a polygon's outline.
-void outline_samples(const GroundTruthFace& face, double step, std::vector<Eigen::Vector3d>& out) {
-  for (std::size_t k = 0; k < face.outline.size(); ++k) {
-    const Eigen::Vector3d& a = face.outline[k];
-    const Eigen::Vector3d& b = face.outline[(k + 1) % face.outline.size()];
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-    for (int i = 0; i < n; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / n));
-  }
-}
-
 // A ground-truth point and the id of the object (or drivable face) it lies on.
 struct LabelledPoint {
   Eigen::Vector3d p;
@@ -188,7 +159,7 @@ struct LabelledPoint {
 };
 
 // Labelled points binned in cubes, for the bridging test: which object a mesh vertex lies on, and
-// how close two objects come near a triangle.
+// how close two objects come.
 class PointBins {
  public:
   /// @p faces: per object id, its true faces (none for curved objects: barrels' mantles, cars, trees).
@@ -202,8 +173,8 @@ class PointBins {
     double gap = 0.0;
   };
 
-  // Two of the triangle's vertices lie on different objects (their nearest point within @p on)
-  // and no point of the one comes within @p gap of a point of the other anywhere: the objects are
+  // Two of the triangle's vertices lie on different objects (their nearest point within
+  // @p on_distance) and no point of the one comes within @p gap of a point of the other anywhere: the objects are
   // apart (objects that touch, a box on a shelf, walls at a corner, are not bridged).
   [[nodiscard]] std::optional<Bridge> bridge(const std::array<Eigen::Vector3d, 3>& v, double on_distance, double gap) {
     std::array<std::int32_t, 3> on{};

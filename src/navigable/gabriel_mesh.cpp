@@ -115,9 +115,9 @@ struct Ball {
 };
 
 // Whether a point other than the vertices lies strictly inside the ball; among the first vertex's
-// neighbours when the ball is small (2 R within that vertex's list radius), else among all three vertices' and, for
-// a ball that reaches past them (@p beyond), in every grid column it overlaps (or among all
-// points, for a ball wider than the cloud or than sqrt(n) columns).
+// neighbours when the ball is small (2 R within that vertex's list radius), else among all three
+// vertices' and, for a ball that reaches past them (@p beyond), in every grid column it overlaps
+// (or among all points, for a ball wider than the cloud or than sqrt(n) columns).
 bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t, const Ball& ball, bool small, bool beyond) {
   const auto inside = [&](std::uint32_t p) {
     return p != t[0] && p != t[1] && p != t[2] && !s.duplicate[p] && (s.points[p] - ball.centre).squaredNorm() < ball.radius_sq;

@@ -240,6 +240,7 @@ void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& c
   const double close = config.mesh_max_edge / config.mesh_sparse_spacing_ratio;
   for (std::size_t m = 0; m + 1 < scratch.begin.size(); ++m) {
     char& h = held[scratch.order[m].input];
+    if (scratch.duplicate[m] != 0) h = 1;  // its twin is the point
     for (std::uint32_t k = scratch.begin[m]; k < scratch.begin[m + 1] && h == 0; ++k)
       if ((scratch.points[scratch.neighbours[k]] - scratch.points[m]).squaredNorm() <= close * close) h = 1;
   }
@@ -268,9 +269,9 @@ void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& c
 }
 
 // Eq. 1 where it is needed: planar obstacle leaves (walls, steep faces, ceilings) are meshed by their
-// plane's cut polygon, clipped to each connected group of their cells grown by half a cell (a
-// Delaunay triangulation of coplanar points is degenerate and slow); the points of the others (one
-// mean per cell, noise averaged) are meshed by their Gabriel facets (the Delaunay facets
+// plane's cut polygon, clipped to each group of their cells (cell_group_boxes()) grown by half a
+// cell (a Delaunay triangulation of coplanar points is degenerate and slow); the points of the
+// others (one mean per cell, noise averaged) are meshed by their Gabriel facets (the Delaunay facets
 // delaunay_surface_mesh() keeps, found locally), and those no facet holds by add_sparse_triangles().
 TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
                            NavigableSpaceResult& result) {
@@ -289,9 +290,10 @@ TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const 
       for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) points.push_back(leaves.cells[c].mean);
       continue;
     }
-    // One patch per connected group of cells, grown by half a cell on every side, so that the
-    // patches of two faces reach into the edge between them (whose cells are not planar) instead of
-    // stopping short of it, and a square patch of a round lid reaches no neighbour a gap away.
+    // One patch per group of cells that free space separates, grown by half a cell on every side,
+    // so that the patches of two faces reach into the edge between them (whose cells are not
+    // planar) instead of stopping short of it, and a square patch of a round lid reaches no
+    // neighbour a gap away.
     const double r = 0.5 * leaves.resolution;
     const Eigen::Vector3d corner = leaves.lower_corner(leaf).array() - r;
     const Polygon3d cube_cut = cube_plane_cut(corner, leaves.edge(leaf.level) + 2 * r, leaf.normal, leaf.offset);

@@ -116,6 +116,30 @@ TEST(Evaluation, SplitsTiltsAndMixedRegionsAreCounted) {
   EXPECT_EQ(e.regions_spanning_two_faces, 2);
 }
 
+// The box top as two faces (x < 0.5 and x > 0.5 + gap) at one height, and one region over both.
+RegionEvaluation one_region_over_two_faces(double gap) {
+  Scene scene = make_scene();
+  GroundTruthFace left = scene.truth.faces[1], right = left;
+  left.outline = {{0, 0, 0.3}, {0.5, 0, 0.3}, {0.5, 1, 0.3}, {0, 1, 0.3}};
+  right.id = 2;
+  right.outline = {{0.5 + gap, 0, 0.3}, {1, 0, 0.3}, {1, 1, 0.3}, {0.5 + gap, 1, 0.3}};
+  scene.truth.faces = {scene.truth.faces[0], left, right};
+  for (std::size_t i = 0; i < scene.cloud.size(); ++i) scene.cloud.label[i] = scene.cloud.points[i].x() < 0.5F ? 1 : 2;
+  RegionsDocument document;
+  document.regions = {square_region(7, 0.0, 1.0, 0.3)};
+  return evaluate_regions(document, {scene.cloud}, std::vector<std::int32_t>(scene.cloud.size(), 7), scene.truth);
+}
+
+TEST(Evaluation, ARegionOnTwoFacesOfOneSurfaceDoesNotSpanThemButOneOverAGapDoes) {
+  const RegionEvaluation joined = one_region_over_two_faces(0.0);  // two faces of one top, touching
+  EXPECT_EQ(joined.regions_spanning_two_faces, 0);
+  ASSERT_EQ(joined.regions_on_joined_faces, 1);
+  EXPECT_EQ(joined.on_joined_faces[0].region_id, 7);
+  const RegionEvaluation apart = one_region_over_two_faces(0.02);  // two blocks 2 cm apart
+  EXPECT_EQ(apart.regions_spanning_two_faces, 1);
+  EXPECT_EQ(apart.regions_on_joined_faces, 0);
+}
+
 TEST(Evaluation, OnlyPointsInsideTheObservedRegionCountAsObserved) {
   const Scene scene = make_scene();
   RegionsDocument document;

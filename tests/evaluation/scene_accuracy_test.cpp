@@ -77,8 +77,8 @@ TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
   std::cout << to_string(expected.scene) << ": " << e.num_regions << " regions, off-ground on true face "
             << e.off_ground_on_true_face << ", over nothing " << e.over_nothing << ", steppable coverage "
             << e.mean_steppable_coverage << " over " << e.scored_steppable_faces << " faces, median normal error "
-            << e.median_normal_error_deg << " deg, spanning " << e.regions_spanning_two_faces << ", split "
-            << e.faces_split << "\n";
+            << e.median_normal_error_deg << " deg, spanning " << e.regions_spanning_two_faces << " (and "
+            << e.regions_on_joined_faces << " on two faces of one surface), split " << e.faces_split << "\n";
   for (const FaceScore& face : e.faces) {
     std::cout << "  " << sim.truth.find_face(face.face_id)->object << ": " << face.observed_points << " points, "
               << face.observed_area << " m^2 observed, coverage " << face.coverage << ", " << face.regions << " region(s)\n";
@@ -99,6 +99,11 @@ TEST_P(SceneAccuracy, RegionsLieOnTrueFacesAndCoverThem) {
       if (std::abs(cos) > 0.9999) std::cout << ", " << std::abs(a->offset - (cos < 0.0 ? -b->offset : b->offset)) << " m";
     }
     std::cout << "\n";
+  }
+  for (const SpanningRegion& joined : e.on_joined_faces) {
+    std::cout << "  region " << joined.region_id << " lies on one surface of two faces, " << label_name(joined.largest[0].label)
+              << " (" << joined.largest[0].points << " points) and " << label_name(joined.largest[1].label) << " ("
+              << joined.largest[1].points << ")\n";
   }
   EXPECT_GE(e.off_ground_on_true_face, expected.min_on_true_face);
   EXPECT_LE(e.over_nothing, expected.max_over_nothing);
