@@ -53,7 +53,8 @@ Simulation simulate_scene(const Scene& scene) {
   return simulate(config);
 }
 
-// The config under test: defaults, or `--set leaf_levels=5 --set max_plane_mse=2e-4 ...` style overrides.
+// The config under test: defaults, or overrides from --leaf-levels, --mesh-max-edge,
+// --mesh-sparse-max-edge and --mesh-sparse-spacing-ratio (see main()).
 NavigableSpaceConfig g_config;
 
 // The peer: CGAL's advancing-front surface reconstruction on the same obstacle points.
@@ -276,6 +277,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--leaf-levels") == 0 && i + 1 < argc) g_config.leaf_levels = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--mesh-max-edge") == 0 && i + 1 < argc) g_config.mesh_max_edge = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--mesh-sparse-max-edge") == 0 && i + 1 < argc) g_config.mesh_sparse_max_edge = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--mesh-sparse-spacing-ratio") == 0 && i + 1 < argc) g_config.mesh_sparse_spacing_ratio = std::atof(argv[i + 1]);
   }
   if (accuracy) {
     print_accuracy();
