@@ -159,7 +159,7 @@ void visit_map(V& s, OccupancyMapConfig& m) {
   s.field("seed", m.seed);
 }
 
-// The polygon settings (sections of both pipelines' configs).
+// The flying-point filter's members (a section of both pipelines' configs).
 template <typename V>
 void visit_flying_points(V& s, FlyingPointFilterConfig& f) {
   s.field("max_angle_deg", f.max_angle_deg);
@@ -171,6 +171,7 @@ void visit_flying_points(V& s, FlyingPointFilterConfig& f) {
   s.field("surface_max_step_ratio", f.surface_max_step_ratio);
 }
 
+// The polygon settings (sections of both pipelines' configs).
 template <typename V>
 void visit_hull(V& s, geometry::ConcaveHullSettings& h) {
   s.field("alpha_radius", h.alpha_radius);
