@@ -23,8 +23,10 @@ struct NavigableEvaluationSettings {
   /// Obstacle points farther than this from their scan's sensor are not scored [m]: set it to the
   /// map's max_range, beyond which the map takes no hits (inf: every point is scored).
   double max_range = std::numeric_limits<double>::infinity();
-  /// A mesh triangle bridges two objects when its vertices lie on two of them whose points, near the
-  /// triangle, are all farther apart than this [m] (the 10 cm).
+  /// A mesh triangle bridges two objects when its vertices lie on two of them (the nearest observed
+  /// point within mesh_distance) that come no closer than this anywhere, by their observed points
+  /// and, for objects made of faces, their true faces [m] (the 10 cm). Drivable faces are
+  /// ground, not objects.
   double bridge_gap = 0.1;
 };
 
@@ -40,7 +42,7 @@ struct ObstacleScore {
 struct BridgingTriangle {
   std::size_t triangle = 0;         ///< Index into the obstacle mesh's triangles.
   std::string first, second;        ///< The two objects (names as in ObstacleScore).
-  double gap = 0.0;                 ///< Their points' closest distance near the triangle [m].
+  double gap = 0.0;                 ///< How close they come [m]; infinity where neither has true faces and no points came within bridge_gap.
 };
 
 struct NavigableEvaluation {

@@ -156,7 +156,7 @@ struct NavigableSpaceResult {
   std::vector<Eigen::Vector3d> obstacle_points;
   TraversabilityGrid grid;
   std::size_t num_obstacle_points = 0;   ///< Points of non-planar obstacle leaves triangulated (one per cell).
-  std::size_t num_obstacle_patches = 0;  ///< Patches of planar obstacle leaves (walls, steep faces): one per connected group of their cells.
+  std::size_t num_obstacle_patches = 0;  ///< Patches of planar obstacle leaves (walls, steep faces): one per group of their cells that free space separates.
 };
 
 /// The buffers of one extraction (cells in octree order, leaves, the mesh's neighbourhoods), kept

@@ -56,8 +56,9 @@ class NavigableConfig(CheckedConfig):
     mesh_max_edge : float
         Obstacle-mesh triangles with a longer edge are dropped [m].
     mesh_sparse_max_edge : float
-        Obstacle points no such triangle holds (far scan lines) are meshed among themselves with
-        edges up to this [m], never across cells the rays showed free; <= mesh_max_edge: off.
+        Obstacle points no such triangle holds (far scan lines), with no other obstacle point within
+        mesh_max_edge / mesh_sparse_spacing_ratio, are meshed among themselves with edges up to
+        this [m], never across cells the rays showed free; <= mesh_max_edge: off.
     mesh_sparse_spacing_ratio : float
         ... each edge at most this many times the spacing at both its ends (>= 1).
     mesh_min_angle_deg : float
