@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace planemap::evaluation_detail {
 
@@ -38,20 +39,23 @@ void outline_samples(const GroundTruthFace& face, double step, std::vector<Eigen
   }
 }
 
+double face_distance(const GroundTruthFace& a, const GroundTruthFace& b, double step, double enough) {
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<Eigen::Vector3d> outline;
+  for (const auto& [from, to] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
+    outline.clear();
+    outline_samples(*from, step, outline);
+    for (std::size_t k = 0; k < outline.size() && best > enough; ++k) best = std::min(best, point_polygon_distance(outline[k], *to));
+  }
+  return best;
+}
+
 bool faces_join(const GroundTruthFace& a, const GroundTruthFace& b, double max_angle_deg, double max_distance) {
   const Eigen::Vector3d na = a.normal.normalized(), nb = b.normal.normalized();
   const double cos = na.dot(nb);
   if (std::abs(cos) < std::cos(max_angle_deg * M_PI / 180.0)) return false;
   if (std::abs(a.offset - (cos > 0.0 ? b.offset : -b.offset)) > max_distance) return false;
-  // Convex faces that do not cross are closest at an outline point of one of them.
-  std::vector<Eigen::Vector3d> outline;
-  for (const auto& [from, to] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
-    outline.clear();
-    outline_samples(*from, 0.5 * max_distance, outline);
-    for (const Eigen::Vector3d& p : outline)
-      if (point_polygon_distance(p, *to) <= max_distance) return true;
-  }
-  return false;
+  return face_distance(a, b, 0.5 * max_distance, max_distance) <= max_distance;
 }
 
 }  // namespace planemap::evaluation_detail

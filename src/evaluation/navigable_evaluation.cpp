@@ -19,7 +19,7 @@
 namespace planemap {
 namespace {
 
-using evaluation_detail::outline_samples;
+using evaluation_detail::face_distance;
 using evaluation_detail::point_polygon_distance;
 
 std::uint64_t key2(std::int64_t x, std::int64_t y) { return (static_cast<std::uint64_t>(x + (1LL << 31)) << 32) | static_cast<std::uint64_t>(y + (1LL << 31)); }
@@ -242,13 +242,9 @@ class PointBins {
     };
     for (std::size_t k = 0; k < of_a.size() && best > reach; ++k) to_faces(points_[of_a[k]].p, b);
     for (std::size_t k = 0; k < of_b.size() && best > reach; ++k) to_faces(points_[of_b[k]].p, a);
-    // Convex faces that do not cross are closest at an outline point of one of them.
-    std::vector<Eigen::Vector3d> outline;
-    for (const auto& [from, to] : {std::pair{a, b}, std::pair{b, a}}) {
-      outline.clear();
-      for (const GroundTruthFace* face : faces_[static_cast<std::size_t>(from)]) outline_samples(*face, 0.01, outline);
-      for (std::size_t k = 0; k < outline.size() && best > reach; ++k) to_faces(outline[k], to);
-    }
+    for (const GroundTruthFace* fa : faces_[static_cast<std::size_t>(a)])
+      for (const GroundTruthFace* fb : faces_[static_cast<std::size_t>(b)])
+        if (best > reach) best = std::min(best, face_distance(*fa, *fb, 0.01, reach));
     closest_.emplace(pair, best);
     return best;
   }

@@ -95,6 +95,7 @@ struct MeshScratch {
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> group_boxes;  // ... and its box [m]
   std::vector<double> reach;                        // with a SpacingRule: each point's longest edge [m]
   std::vector<Candidate> candidates;                // one first vertex's candidates
+  std::vector<char> sparse_held;                    // per mesh vertex: held by a short triangle, or beside one
   std::vector<Eigen::Vector3d> sparse;              // the points no short triangle holds
   std::vector<std::int32_t> sparse_index;           // ... their indices in the mesh
 };

@@ -234,7 +234,8 @@ void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& c
   // 1. The points that are no triangle's vertex and have no other point within the spacing that
   //    only allows short edges (the first pass's neighbour lists, still in the scratch, tell):
   //    those lie beside the mesh, not on a far scan line.
-  std::vector<char> held(mesh.vertices.size(), 0);
+  std::vector<char>& held = scratch.sparse_held;
+  held.assign(mesh.vertices.size(), 0);
   for (const auto& t : mesh.triangles)
     for (const std::int32_t v : t) held[static_cast<std::size_t>(v)] = 1;
   const double close = config.mesh_max_edge / config.mesh_sparse_spacing_ratio;
