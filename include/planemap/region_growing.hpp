@@ -72,6 +72,10 @@ struct RegionGrowingConfig {
   double merge_max_distance = 0.02;       ///< ... centroids within this of each other's plane [m] ...
                                           ///< ... and nodes touching (within search_radius).
   int refit_interval = 32;                ///< Refit the region plane every N added nodes while growing.
+  int border_refinement_passes = 3;       ///< After merging, a node on a region's border moves to the touching
+                                          ///< region whose plane its mean lies closer to (by max_plane_distance / 4)
+                                          ///< if that region's additive rule accepts it; each pass goes one node
+                                          ///< deeper (a block top's rim taken by its tilted neighbour). In [0, 16]; 0: off.
 
   /// @throws InvalidArgument naming the first out-of-range parameter.
   void validate() const;

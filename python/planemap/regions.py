@@ -168,6 +168,10 @@ class RegionGrowingConfig:
         other's plane [m] merge.
     refit_interval : int
         Refit the region plane every N added nodes while growing.
+    border_refinement_passes : int
+        After merging, a node on a region's border moves to the touching region whose plane its
+        mean lies closer to (by a quarter of ``max_plane_distance``) when that region's additive
+        rule accepts it; each pass reaches one node deeper. In [0, 16]; 0: off.
     """
 
     search_radius: float = 0.05
@@ -189,6 +193,7 @@ class RegionGrowingConfig:
     merge_max_angle_deg: float = 5.0
     merge_max_distance: float = 0.02
     refit_interval: int = 32
+    border_refinement_passes: int = 3
 
 
 @dataclass

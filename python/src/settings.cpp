@@ -219,6 +219,7 @@ void visit(V& v, PlanarRegionConfig& c) {
     s.field("merge_max_angle_deg", g.merge_max_angle_deg);
     s.field("merge_max_distance", g.merge_max_distance);
     s.field("refit_interval", g.refit_interval);
+    s.field("border_refinement_passes", g.border_refinement_passes);
   });
   v.section("hull", [&](V& s) { visit_hull(s, c.hull); });
   v.section("decomposition", [&](V& s) { visit_decomposition(s, c.decomposition); });

@@ -52,6 +52,7 @@ def test_out_of_range_parameter_is_value_error_with_cpp_message():
         ("growing", "flat_node_max_normal_angle_deg", 90.0, r"flat_node_max_normal_angle_deg must be in \(0, 90\)"),
         ("growing", "sparse_refit_surface_variance", float("nan"), "sparse_refit_surface_variance must be finite"),
         ("growing", "line_node_attach_distance", 3.0, "line_node_attach_distance must be 0"),
+        ("growing", "border_refinement_passes", -1, r"border_refinement_passes must be in \[0, 16\]"),
         (None, "hull_node_extent", 1.5, r"hull_node_extent must be in \[0, 1\]"),
     ],
 )

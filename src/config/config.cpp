@@ -103,6 +103,8 @@ void visit(Visitor& v, GrowingSection& s) {
           "nodes on a lone scan line join the coplanar region this close (grid cells) [m]; 0: off");
   v.field("merge_max_angle_deg", s.c.merge_max_angle_deg, "touching regions closer than this merge [deg]");
   v.field("merge_max_distance", s.c.merge_max_distance, "... if each centroid is this close to the other plane [m]");
+  v.field("border_refinement_passes", s.c.border_refinement_passes,
+          "border nodes move to the touching region whose plane they lie closer to, this many passes; 0: off");
 }
 
 template <typename Visitor>

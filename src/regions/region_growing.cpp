@@ -785,6 +785,44 @@ class Growth {
 
   [[nodiscard]] Eigen::Vector3d mean(std::int32_t node) const { return hot_[static_cast<std::size_t>(node)].head<3>(); }
 
+  /// The region other than its own that @p node touches (a node within adjacency) and whose plane
+  /// its mean lies closest to, if closer than its own region's plane by @p margin and that region
+  /// accepts it; -1 for none.
+  [[nodiscard]] int closer_touching_region(std::int32_t node, const std::vector<Plane>& planes, double margin) const {
+    const int own = label_[static_cast<std::size_t>(node)];
+    const Eigen::Vector3d m = mean(node);
+    const auto distance = [&](int r) { return std::abs(planes[static_cast<std::size_t>(r)].normal.dot(m) - planes[static_cast<std::size_t>(r)].offset); };
+    double best_distance = distance(own) - margin;
+    int best = -1;
+    neighbours_.for_each(static_cast<std::size_t>(node), stencils_.adjacent_d2, [&](std::int32_t j) {
+      const int other = label_[static_cast<std::size_t>(j)];
+      if (other < 0 || other == own || other == best) return;
+      const double d = distance(other);
+      if (d < best_distance && accepts(planes[static_cast<std::size_t>(other)], node)) best_distance = d, best = other;
+    });
+    return best;
+  }
+
+  /// Moves each (node, region) of @p moves into that region, then rebuilds the sums of the regions
+  /// involved from their nodes; their fits are stale (merged).
+  void move_nodes(const std::vector<std::pair<std::int32_t, int>>& moves) {
+    std::vector<char> touched(regions.size(), 0);
+    for (const auto& [node, to] : moves) {
+      touched[static_cast<std::size_t>(label_[static_cast<std::size_t>(node)])] = 1;
+      touched[static_cast<std::size_t>(to)] = 1;
+      label_[static_cast<std::size_t>(node)] = to;
+      regions[static_cast<std::size_t>(to)].nodes.push_back(node);
+    }
+    for (int r = 0; r < static_cast<int>(regions.size()); ++r) {
+      if (touched[static_cast<std::size_t>(r)] == 0) continue;
+      WorkingRegion& region = regions[static_cast<std::size_t>(r)];
+      std::erase_if(region.nodes, [&](std::int32_t node) { return label_[static_cast<std::size_t>(node)] != r; });
+      region.sums = PlaneSums{};
+      for (const std::int32_t node : region.nodes) region.sums.add(nodes_[static_cast<std::size_t>(node)]);
+      region.merged = true;
+    }
+  }
+
   void relabel(int from, int to) {
     regions[static_cast<std::size_t>(to)].merged = true;
     for (const std::int32_t node : regions[static_cast<std::size_t>(from)].nodes) {
@@ -1054,6 +1092,32 @@ void merge_regions(Growth& growth, const RegionGrowingConfig& config) {
   }
 }
 
+// After MergeRegions: a node on the border of two regions went to the one that reached it first,
+// which may not be the surface it lies on: the rim of a block top was taken by its 15 deg tilted
+// neighbour, whose plane crosses it within max_plane_distance (its rim nodes' neighbourhoods hold
+// both tops, so they are not flat and pass 20 deg). Each border node moves to the touching region
+// whose plane its mean lies closer to, by a quarter of max_plane_distance, when that region's
+// additive rule accepts it; planes (interior fits) are fixed within a pass, and each pass reaches
+// one node deeper.
+void refine_borders(Growth& growth, const RegionGrowingConfig& config) {
+  const double margin = 0.25 * config.max_plane_distance;  // 4 mm at 1.5 cm: well above a node mean's noise
+  for (int pass = 0; pass < config.border_refinement_passes; ++pass) {
+    std::vector<Plane> planes(growth.regions.size(), Plane{Eigen::Vector3d::UnitZ(), 0.0});
+    for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
+      WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
+      if (region.nodes.empty()) continue;
+      if (region.merged) region.fit = growth.interior_fit(r), region.merged = false;
+      planes[static_cast<std::size_t>(r)] = {region.fit.normal, region.fit.offset};
+    }
+    std::vector<std::pair<std::int32_t, int>> moves;
+    for (const WorkingRegion& region : growth.regions)
+      for (const std::int32_t node : region.nodes)
+        if (const int to = growth.closer_touching_region(node, planes, margin); to >= 0) moves.emplace_back(node, to);
+    if (moves.empty()) return;
+    growth.move_nodes(moves);
+  }
+}
+
 }  // namespace
 
 void RegionGrowingConfig::validate() const {
@@ -1080,6 +1144,8 @@ void RegionGrowingConfig::validate() const {
   require(merge_max_distance >= 0.0, "merge_max_distance must be >= 0 m");
   require(min_reliable_node_fraction >= 0.0 && min_reliable_node_fraction <= 1.0, "min_reliable_node_fraction must be in [0, 1]");
   require(refit_interval >= 1, "refit_interval must be >= 1");
+  require(border_refinement_passes >= 0 && border_refinement_passes <= 16,
+          "border_refinement_passes must be in [0, 16], got " + std::to_string(border_refinement_passes));
   require(scan_line_join_distance == 0.0 || (scan_line_join_distance >= resolution && scan_line_join_distance <= 2.0),
           "scan_line_join_distance must be 0 (no joining) or in [resolution, 2] m, got " + std::to_string(scan_line_join_distance));
   require(line_node_attach_distance == 0.0 || (line_node_attach_distance >= resolution && line_node_attach_distance <= 2.0),
@@ -1099,6 +1165,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
   join_scan_lines(growth, config_);
   apply_thresholds(growth, config_);
   merge_regions(growth, config_);
+  refine_borders(growth, config_);
   attach_line_nodes(growth, config_);
   // Survivors keep their ids; new regions are numbered in the order they were seeded.
   regions_.clear();

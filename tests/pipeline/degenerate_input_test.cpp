@@ -169,6 +169,7 @@ TEST(DegenerateInput, AbsurdParametersAreRejectedByName) {
   rejects([](PlanarRegionConfig& c) { c.map.max_range = -1.0; }, "max_range");
   rejects([](PlanarRegionConfig& c) { c.hull_node_extent = std::nan(""); }, "hull_node_extent");
   rejects([](PlanarRegionConfig& c) { c.growing.flat_node_max_normal_angle_deg = 90.0; }, "flat_node_max_normal_angle_deg");
+  rejects([](PlanarRegionConfig& c) { c.growing.border_refinement_passes = 17; }, "border_refinement_passes");
 }
 
 // 20 million points (issue 9): four 1 m^2 steps sampled every 0.45 mm, 5 M points each, through

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <random>
@@ -195,6 +197,45 @@ TEST(RegionGrowing, AFlatTopTakesNoBandOfItsTiltedNeighbour) {
   EXPECT_EQ(strict.flat_regions, 1);
   EXPECT_EQ(strict.tilted_regions, 1);
   EXPECT_LE(strict.foreign_nodes, 5);
+}
+
+TEST(RegionGrowing, ATiltedTopThatGrowsFirstGivesTheFlatTopsRimBack) {
+  // The same two tops, now with the flat one the noisier: the tilted top seeds and grows first and
+  // takes the flat top's rim, whose nodes' neighbourhoods hold both tops (not flat, so 20 deg
+  // applies). The border refinement hands those nodes to the plane they lie on.
+  std::mt19937 rng(8);
+  std::normal_distribution<double> gauss(0.0, 0.001);
+  std::vector<Eigen::Vector3d> points;
+  add_horizontal(points, 0.001, 0.299, 0.001, 0.399, 0.3, 0.0025, rng);  // still flat enough to seed
+  const double slope = std::tan(15.0 * 3.14159265358979 / 180.0);
+  for (double x = 0.321; x < 0.519; x += 0.005)
+    for (double y = 0.001; y < 0.399; y += 0.005) points.emplace_back(x, y, 0.3 + slope * (y - 0.2) + gauss(rng));
+  const auto nodes = nodes_from_points(points, kSensor);
+  // Flat-top nodes (x < 0.31) in the tilted region, and tilted-top nodes in the flat one.
+  const auto foreign = [&](const RegionGrowingConfig& config) {
+    RegionGrower grower(config);
+    std::array<int, 2> out{};  // {flat nodes in the tilted region, tilted nodes in the flat region}
+    const auto& regions = grower.update(nodes);
+    EXPECT_EQ(regions.size(), 2U);
+    for (const auto& region : regions) {
+      const bool flat = angle_deg(region.normal, Eigen::Vector3d::UnitZ()) < 7.5;
+      for (const std::int32_t n : region.nodes) {
+        const bool on_flat_top = nodes[static_cast<std::size_t>(n)].mean.x() < 0.31;
+        if (on_flat_top && !flat) ++out[0];
+        if (!on_flat_top && flat) ++out[1];
+      }
+    }
+    return out;
+  };
+  RegionGrowingConfig unrefined = test_config();
+  unrefined.border_refinement_passes = 0;
+  const auto before = foreign(unrefined);
+  const auto after = foreign(test_config());
+  std::cout << "[ measure  ] flat-top nodes in the tilted region: " << before[0] << " unrefined, " << after[0]
+            << " refined; tilted-top nodes in the flat region: " << before[1] << ", " << after[1] << "\n";
+  EXPECT_GE(before[0], 8) << "the tilted top must take the rim first (else this tests nothing)";
+  EXPECT_LE(after[0], 3);
+  EXPECT_LE(after[1], 2);
 }
 
 TEST(RegionGrowing, ScanLinesAcrossAFarTreadJoinButTwoLidsDoNot) {
