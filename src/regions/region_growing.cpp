@@ -787,40 +787,51 @@ class Growth {
 
   /// The region other than its own that @p node touches (a node within adjacency) and whose plane
   /// its mean lies closest to, if closer than its own region's plane by @p margin and that region
-  /// accepts it; -1 for none.
-  [[nodiscard]] int closer_touching_region(std::int32_t node, const std::vector<Plane>& planes, double margin) const {
+  /// accepts it; -1 for none. @p on_border: whether any adjacent node is in another region.
+  [[nodiscard]] int closer_touching_region(std::int32_t node, const std::vector<Plane>& planes, double margin, bool& on_border) const {
     const int own = label_[static_cast<std::size_t>(node)];
     const Eigen::Vector3d m = mean(node);
     const auto distance = [&](int r) { return std::abs(planes[static_cast<std::size_t>(r)].normal.dot(m) - planes[static_cast<std::size_t>(r)].offset); };
-    double best_distance = distance(own) - margin;
+    double best_distance = 0.0;  // own distance - margin, once a foreign neighbour is met
     int best = -1;
+    on_border = false;
     neighbours_.for_each(static_cast<std::size_t>(node), stencils_.adjacent_d2, [&](std::int32_t j) {
       const int other = label_[static_cast<std::size_t>(j)];
       if (other < 0 || other == own || other == best) return;
+      if (!on_border) best_distance = distance(own) - margin, on_border = true;
       const double d = distance(other);
       if (d < best_distance && accepts(planes[static_cast<std::size_t>(other)], node)) best_distance = d, best = other;
     });
     return best;
   }
 
-  /// Moves each (node, region) of @p moves into that region, then rebuilds the sums of the regions
-  /// involved from their nodes; their fits are stale (merged).
-  void move_nodes(const std::vector<std::pair<std::int32_t, int>>& moves) {
-    std::vector<char> touched(regions.size(), 0);
-    for (const auto& [node, to] : moves) {
-      touched[static_cast<std::size_t>(label_[static_cast<std::size_t>(node)])] = 1;
-      touched[static_cast<std::size_t>(to)] = 1;
-      label_[static_cast<std::size_t>(node)] = to;
-      regions[static_cast<std::size_t>(to)].nodes.push_back(node);
-    }
-    for (int r = 0; r < static_cast<int>(regions.size()); ++r) {
-      if (touched[static_cast<std::size_t>(r)] == 0) continue;
+  /// Calls @p visit(j) for each node j adjacent to @p node (26-neighbourhood).
+  template <class Visit>
+  void for_each_adjacent(std::int32_t node, Visit&& visit) const {
+    neighbours_.for_each(static_cast<std::size_t>(node), stencils_.adjacent_d2, visit);
+  }
+
+  /// Moves @p node into region @p to; the regions' node lists and sums are brought up to date by
+  /// finish_moves().
+  void move_node(std::int32_t node, int to) {
+    if (moved_from_.empty()) moved_from_.assign(regions.size(), 0);
+    moved_from_[static_cast<std::size_t>(label_[static_cast<std::size_t>(node)])] = 1;
+    moved_from_[static_cast<std::size_t>(to)] = 1;
+    label_[static_cast<std::size_t>(node)] = to;
+    regions[static_cast<std::size_t>(to)].nodes.push_back(node);
+  }
+  /// The regions that gave or took nodes drop the ones they gave and get their sums from their
+  /// nodes; their fits are stale (merged).
+  void finish_moves() {
+    for (int r = 0; r < static_cast<int>(moved_from_.size()); ++r) {
+      if (moved_from_[static_cast<std::size_t>(r)] == 0) continue;
       WorkingRegion& region = regions[static_cast<std::size_t>(r)];
       std::erase_if(region.nodes, [&](std::int32_t node) { return label_[static_cast<std::size_t>(node)] != r; });
       region.sums = PlaneSums{};
       for (const std::int32_t node : region.nodes) region.sums.add(nodes_[static_cast<std::size_t>(node)]);
       region.merged = true;
     }
+    moved_from_.clear();
   }
 
   void relabel(int from, int to) {
@@ -849,6 +860,7 @@ class Growth {
   std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
   std::vector<std::pair<int, int>> contacts_;
   std::vector<char> attached_;  // per node, joined by attach_line_nodes (empty until one is)
+  std::vector<char> moved_from_;  // per region, gave or took a node since the last finish_moves (empty: none)
 };
 
 // The paper's incremental update: nodes of an existing region that still pass its additive rule
@@ -1100,21 +1112,52 @@ void merge_regions(Growth& growth, const RegionGrowingConfig& config) {
 // additive rule accepts it; planes (interior fits) are fixed within a pass, and each pass reaches
 // one node deeper.
 void refine_borders(Growth& growth, const RegionGrowingConfig& config) {
+  if (config.border_refinement_passes == 0) return;
   const double margin = 0.25 * config.max_plane_distance;  // 4 mm at 1.5 cm: well above a node mean's noise
-  for (int pass = 0; pass < config.border_refinement_passes; ++pass) {
-    std::vector<Plane> planes(growth.regions.size(), Plane{Eigen::Vector3d::UnitZ(), 0.0});
+  std::vector<Plane> planes(growth.regions.size(), Plane{Eigen::Vector3d::UnitZ(), 0.0});
+  const auto refit_stale = [&] {  // the regions that merged or traded nodes
     for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
       WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
-      if (region.nodes.empty()) continue;
-      if (region.merged) region.fit = growth.interior_fit(r), region.merged = false;
+      if (region.nodes.empty() || !region.merged) continue;
+      region.fit = growth.interior_fit(r);
+      region.merged = false;
       planes[static_cast<std::size_t>(r)] = {region.fit.normal, region.fit.offset};
     }
-    std::vector<std::pair<std::int32_t, int>> moves;
-    for (const WorkingRegion& region : growth.regions)
-      for (const std::int32_t node : region.nodes)
-        if (const int to = growth.closer_touching_region(node, planes, margin); to >= 0) moves.emplace_back(node, to);
-    if (moves.empty()) return;
-    growth.move_nodes(moves);
+  };
+  std::vector<std::int32_t> candidates;  // the first pass: every node in a region
+  for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
+    const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
+    planes[static_cast<std::size_t>(r)] = {region.fit.normal, region.fit.offset};
+    candidates.insert(candidates.end(), region.nodes.begin(), region.nodes.end());
+  }
+  refit_stale();
+  std::vector<int> queued_in(growth.labels().size(), -1);  // per node, the last pass it was queued for
+  std::vector<std::pair<std::int32_t, int>> moves;
+  std::vector<std::int32_t> next;
+  for (int pass = 0; pass < config.border_refinement_passes && !candidates.empty(); ++pass) {
+    // Moves of one pass are decided against the same labels and planes. Only a border node can
+    // move, and a node becomes one only when a neighbour moves: the next pass checks this pass's
+    // border nodes and the region nodes around those that moved, as a pass over all nodes would.
+    moves.clear();
+    next.clear();
+    const auto queue = [&](std::int32_t j) {
+      if (growth.free(j) || queued_in[static_cast<std::size_t>(j)] == pass) return;
+      queued_in[static_cast<std::size_t>(j)] = pass;
+      next.push_back(j);
+    };
+    for (const std::int32_t node : candidates) {
+      bool on_border = false;
+      if (const int to = growth.closer_touching_region(node, planes, margin, on_border); to >= 0) moves.emplace_back(node, to);
+      if (on_border) queue(node);
+    }
+    for (const auto& [node, to] : moves) {
+      growth.move_node(node, to);
+      growth.for_each_adjacent(node, queue);
+    }
+    if (moves.empty()) break;
+    growth.finish_moves();
+    refit_stale();
+    candidates.swap(next);
   }
 }
 
