@@ -1159,6 +1159,11 @@ void refine_borders(Growth& growth, const RegionGrowingConfig& config) {
     refit_stale();
     candidates.swap(next);
   }
+  // A region that gave away so much that it is under the minimum size goes, as in the thresholds.
+  for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
+    const auto size = growth.regions[static_cast<std::size_t>(r)].nodes.size();
+    if (size > 0 && static_cast<int>(size) < config.min_region_nodes) growth.release(r);
+  }
 }
 
 }  // namespace
