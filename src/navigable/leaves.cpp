@@ -197,22 +197,29 @@ void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, L
 
 LeafIndex::LeafIndex(const Leaves& leaves) : by_level_(static_cast<std::size_t>(leaves.top_level + 1)) {
   std::vector<std::size_t> per_level(by_level_.size(), 0);
-  for (const NavigableLeaf& leaf : leaves.leaves) ++per_level[static_cast<std::size_t>(leaf.level)];
+  for (const NavigableLeaf& leaf : leaves.leaves)
+    for (int m = leaf.level; m < static_cast<int>(per_level.size()); ++m) ++per_level[static_cast<std::size_t>(m)];  // at most
   for (std::size_t m = 0; m < by_level_.size(); ++m) by_level_[m].reset(per_level[m]);
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
     const NavigableLeaf& leaf = leaves.leaves[i];
     (void)by_level_[static_cast<std::size_t>(leaf.level)].try_emplace(pack_key(leaf.key), static_cast<std::int32_t>(i));
+    // Its ancestors are split cubes: listed once, the climb stops at the first one already there.
+    for (int m = leaf.level + 1; m < static_cast<int>(by_level_.size()); ++m) {
+      const int shift = m - leaf.level;
+      const Eigen::Vector3i k(leaf.key.x() >> shift, leaf.key.y() >> shift, leaf.key.z() >> shift);
+      if (!by_level_[static_cast<std::size_t>(m)].try_emplace(pack_key(k), kSplit).second) break;
+    }
   }
 }
 
 std::int32_t LeafIndex::find(int level, const Eigen::Vector3i& key) const {
   if (key.cwiseAbs().maxCoeff() >= kKeyLimit) return -1;
+  // Up from the cube itself: the first cube listed is the leaf holding it, or a split cube (then
+  // the cube is split itself or empty, and no larger leaf holds it). Mostly one or two lookups.
   for (int m = level; m < static_cast<int>(by_level_.size()); ++m) {
     const int shift = m - level;
     const Eigen::Vector3i k(key.x() >> shift, key.y() >> shift, key.z() >> shift);
-    const std::uint64_t packed = pack_key(k);
-    const auto& level_map = by_level_[static_cast<std::size_t>(m)];
-    if (const std::int32_t* leaf = level_map.find(packed)) return *leaf;
+    if (const std::int32_t* entry = by_level_[static_cast<std::size_t>(m)].find(pack_key(k))) return *entry == kSplit ? -1 : *entry;
   }
   return -1;
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <span>
 #include <unordered_map>
 
 #include "navigable/navigable_detail.hpp"
@@ -57,11 +58,18 @@ struct DisjointSets {
   }
 };
 
+// The leaves touching each leaf, as one list per leaf (CSR: a leaf's list is
+// list[begin[i]..begin[i+1]]).
+struct Adjacency {
+  std::vector<std::uint32_t> begin;
+  std::vector<std::int32_t> list;
+  [[nodiscard]] std::span<const std::int32_t> of(std::size_t i) const { return {list.data() + begin[i], list.data() + begin[i + 1]}; }
+};
+
 // The touching pairs among the leaves in @p wanted, once per side: each pair is found from its
-// smaller leaf (or both, if equal).
-std::vector<std::vector<std::int32_t>> adjacency(const Leaves& leaves, const std::vector<char>& wanted) {
-  const LeafIndex index(leaves);
-  std::vector<std::vector<std::int32_t>> adjacent(leaves.leaves.size());
+// smaller leaf (or both, if equal). Each leaf's list holds its pairs in the order they are found.
+Adjacency adjacency(const Leaves& leaves, const LeafIndex& index, const std::vector<char>& wanted) {
+  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;  // (leaf, touching leaf), both ways
   std::vector<std::int32_t> touching;
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
     if (!wanted[i]) continue;
@@ -70,11 +78,19 @@ std::vector<std::vector<std::int32_t>> adjacency(const Leaves& leaves, const std
       if (!wanted[static_cast<std::size_t>(j)]) continue;
       const bool same_level = leaves.leaves[static_cast<std::size_t>(j)].level == leaves.leaves[i].level;
       if (same_level && j < static_cast<std::int32_t>(i)) continue;  // found from j's side already
-      adjacent[i].push_back(j);
-      adjacent[static_cast<std::size_t>(j)].push_back(static_cast<std::int32_t>(i));
+      pairs.emplace_back(static_cast<std::int32_t>(i), j);
+      pairs.emplace_back(j, static_cast<std::int32_t>(i));
     }
   }
-  return adjacent;
+  // A counting sort by leaf keeps each list in the order found.
+  Adjacency out;
+  out.begin.assign(leaves.leaves.size() + 1, 0);
+  for (const auto& [a, b] : pairs) ++out.begin[static_cast<std::size_t>(a) + 1];
+  std::partial_sum(out.begin.begin(), out.begin.end(), out.begin.begin());
+  out.list.resize(pairs.size());
+  std::vector<std::uint32_t> next(out.begin.begin(), out.begin.end() - 1);
+  for (const auto& [a, b] : pairs) out.list[next[static_cast<std::size_t>(a)]++] = b;
+  return out;
 }
 
 bool connect(const Leaves& leaves, std::int32_t a, std::int32_t b, const NavigableSpaceConfig& config) {
@@ -192,9 +208,10 @@ struct Merge {
   const NavigableSpaceConfig& config;
   DisjointSets sets;
   std::vector<char> navigable;
-  std::vector<std::vector<std::int32_t>> adjacent;
+  LeafIndex index;
+  Adjacency adjacent;
 
-  Merge(Leaves& l, const NavigableSpaceConfig& c) : leaves(l), config(c), sets(l.leaves.size()), navigable(l.leaves.size(), 0) {
+  Merge(Leaves& l, const NavigableSpaceConfig& c) : leaves(l), config(c), sets(l.leaves.size()), navigable(l.leaves.size(), 0), index(l) {
     const auto& all = leaves.leaves;
     std::vector<char> candidate(all.size(), 0);
     for (std::size_t i = 0; i < all.size(); ++i) {
@@ -202,7 +219,7 @@ struct Merge {
       candidate[i] = static_cast<char>(navigable[i] || all[i].sparse);
     }
     // Only navigable and sparse leaves merge or adopt: obstacles need no neighbours.
-    adjacent = adjacency(leaves, candidate);
+    adjacent = adjacency(leaves, index, candidate);
   }
 
   [[nodiscard]] std::int32_t root(std::size_t i) { return sets.find(static_cast<std::int32_t>(i)); }
@@ -212,7 +229,7 @@ struct Merge {
 void unite_planar_leaves(Merge& m) {
   for (std::size_t i = 0; i < m.leaves.leaves.size(); ++i) {
     if (!m.navigable[i]) continue;
-    for (const std::int32_t j : m.adjacent[i]) {
+    for (const std::int32_t j : m.adjacent.of(i)) {
       if (j > static_cast<std::int32_t>(i) && m.navigable[static_cast<std::size_t>(j)] && connect(m.leaves, static_cast<std::int32_t>(i), j, m.config)) {
         m.sets.unite(static_cast<std::int32_t>(i), j);
       }
@@ -231,7 +248,7 @@ void adopt_sparse_leaves(Merge& m) {
     const std::int32_t a = queue.front();
     queue.pop_front();
     const NavigableLeaf& from = all[static_cast<std::size_t>(a)];
-    for (const std::int32_t s : m.adjacent[static_cast<std::size_t>(a)]) {
+    for (const std::int32_t s : m.adjacent.of(static_cast<std::size_t>(a))) {
       NavigableLeaf& leaf = all[static_cast<std::size_t>(s)];
       if (!leaf.sparse || m.navigable[static_cast<std::size_t>(s)] || !fits_plane(m.leaves, s, from.normal, from.offset, m.config)) continue;
       leaf.normal = from.normal;
@@ -283,10 +300,9 @@ void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vecto
   for (std::size_t i = 0; i < all.size(); ++i)
     if (m.navigable[i] && space_of_root[static_cast<std::size_t>(m.root(i))] >= 0) ground.add(all[i].mean);
   // A leaf of its size or larger that touches it and is an obstacle (not sparse, in no space).
-  const LeafIndex index(m.leaves);
   std::vector<std::int32_t> touching;
   const auto touches_obstacle = [&](std::size_t i) {
-    index.touching(m.leaves, static_cast<std::int32_t>(i), touching);
+    m.index.touching(m.leaves, static_cast<std::int32_t>(i), touching);
     return std::any_of(touching.begin(), touching.end(), [&](std::int32_t j) {
       const auto k = static_cast<std::size_t>(j);
       return !all[k].sparse && !(m.navigable[k] && space_of_root[static_cast<std::size_t>(m.root(k))] >= 0);

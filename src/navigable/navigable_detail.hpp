@@ -130,7 +130,8 @@ class LeafIndex {
   void touching(const Leaves& leaves, std::int32_t index, std::vector<std::int32_t>& out) const;
 
  private:
-  std::vector<FlatTable<std::int32_t>> by_level_;
+  static constexpr std::int32_t kSplit = -2;      // a cube split into smaller ones
+  std::vector<FlatTable<std::int32_t>> by_level_;  // per level, packed key -> leaf index or kSplit
 };
 
 /// Unions planar navigable leaves that connect (Algorithm 1), lets sparse leaves adopt the plane of
