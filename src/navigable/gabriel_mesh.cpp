@@ -11,6 +11,8 @@
 // than the neighbours: those are checked against the grid cells they overlap.
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -35,6 +37,39 @@ Eigen::Vector3i cell_of(const Scratch& s, const Eigen::Vector3d& p) {
   return c.cast<int>();
 }
 
+// s.order sorted by cell (x, then y, then z), then input index (its order now): cells packed into
+// one 64-bit code (bits per axis from the largest cell @p top) and an LSD radix sort, 11 bits a
+// pass, which is stable; std::sort where the codes would not fit in 63 bits.
+void sort_cell_points(const Eigen::Vector3i& top, Scratch& s) {
+  const auto bits = [](int v) { return static_cast<int>(std::bit_width(static_cast<std::uint32_t>(v))); };
+  const int by = bits(top.y()), bz = bits(top.z()), total = bits(top.x()) + by + bz;
+  if (total > 63) {
+    std::sort(s.order.begin(), s.order.end(), [](const CellPoint& a, const CellPoint& b) {
+      return cell_less(a.cell, b.cell) || (a.cell == b.cell && a.input < b.input);
+    });
+    return;
+  }
+  s.sort_keys.clear();
+  for (const CellPoint& o : s.order) {
+    const auto x = static_cast<std::uint64_t>(o.cell.x()), y = static_cast<std::uint64_t>(o.cell.y()), z = static_cast<std::uint64_t>(o.cell.z());
+    s.sort_keys.emplace_back((((x << by) | y) << bz) | z, o.input);
+  }
+  s.sort_buffer.resize(s.sort_keys.size());
+  for (int shift = 0; shift < total; shift += 11) {
+    std::array<std::uint32_t, 2049> start{};
+    for (const auto& k : s.sort_keys) ++start[((k.first >> shift) & 2047U) + 1];
+    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+    for (const auto& k : s.sort_keys) s.sort_buffer[start[(k.first >> shift) & 2047U]++] = k;
+    s.sort_keys.swap(s.sort_buffer);
+  }
+  // Back from the codes.
+  const std::uint64_t mask_y = (std::uint64_t{1} << by) - 1U, mask_z = (std::uint64_t{1} << bz) - 1U;
+  for (std::size_t k = 0; k < s.sort_keys.size(); ++k) {
+    const auto [code, input] = s.sort_keys[k];
+    s.order[k] = {Eigen::Vector3i(static_cast<int>(code >> (by + bz)), static_cast<int>((code >> bz) & mask_y), static_cast<int>(code & mask_z)), input};
+  }
+}
+
 // The points, centred, sorted by grid cell (x, then y, then z: the cells z0..z1 of one x-y column
 // are one run) and by input index within a cell. Cells are at least max_edge wide, wider where
 // the points spread over more than 2^29 of them.
@@ -50,10 +85,12 @@ void sort_by_cell(const std::vector<Eigen::Vector3d>& input, double max_edge, Sc
   s.extent = (hi - lo).maxCoeff();
   s.cell = std::max(max_edge, s.extent / static_cast<double>(1 << 29));
   s.order.clear();
-  for (std::uint32_t i = 0; i < input.size(); ++i) s.order.push_back({cell_of(s, input[i] - centre), i});
-  std::sort(s.order.begin(), s.order.end(), [](const CellPoint& a, const CellPoint& b) {
-    return cell_less(a.cell, b.cell) || (a.cell == b.cell && a.input < b.input);
-  });
+  Eigen::Vector3i top = Eigen::Vector3i::Zero();  // the cells are >= 0: lower is the points' minimum
+  for (std::uint32_t i = 0; i < input.size(); ++i) {
+    s.order.push_back({cell_of(s, input[i] - centre), i});
+    top = top.cwiseMax(s.order.back().cell);
+  }
+  sort_cell_points(top, s);
   s.points.clear();
   s.cells.clear();
   for (const CellPoint& o : s.order) {

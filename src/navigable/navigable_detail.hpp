@@ -82,6 +82,7 @@ struct MeshScratch {
   double extent = 0.0;                              // largest side of the points' box [m]
   double cell = 1.0;                                // grid cell edge [m]
   std::vector<CellPoint> order;                     // sorted by cell, then input index
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sort_keys, sort_buffer;  // (packed cell, input) for the radix sort
   std::vector<Eigen::Vector3d> points;              // centred, in that order
   std::vector<Eigen::Vector3i> cells;               // their cells
   std::vector<char> duplicate;                      // equals a point of lower input index
