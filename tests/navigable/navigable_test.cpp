@@ -203,6 +203,13 @@ TEST(GabrielSurfaceMesh, FindsTheFacetsOfTheDelaunayMesher) {
   std::vector<Eigen::Vector3d> far = points;
   for (Eigen::Vector3d& p : far) p += Eigen::Vector3d(4000.0, -2500.0, 30.0);
   EXPECT_EQ(triangle_set(gabriel_surface_mesh(far, 0.09, 3.0)), triangle_set(delaunay_surface_mesh(far, 0.09, 3.0)));
+  // Clusters 10,000 km apart along each axis: cell codes of more than 63 bits (the comparison sort).
+  std::vector<Eigen::Vector3d> spread = points;
+  for (const Eigen::Vector3d& offset : {Eigen::Vector3d(1e7, 0, 0), Eigen::Vector3d(0, 1e7, 0), Eigen::Vector3d(0, 0, 1e7)})
+    for (const Eigen::Vector3d& p : points) spread.push_back(p + offset);
+  const TriangleMesh spread_mesh = gabriel_surface_mesh(spread, 0.09, 3.0);
+  EXPECT_EQ(spread_mesh.triangles.size(), 4 * gabriel_surface_mesh(points, 0.09, 3.0).triangles.size());
+  EXPECT_EQ(triangle_set(spread_mesh), triangle_set(delaunay_surface_mesh(spread, 0.09, 3.0)));
 }
 
 TEST(GabrielSurfaceMesh, DegenerateAndBadInput) {
