@@ -457,6 +457,11 @@ void OccupancyMap::for_each_occupied_statistics(const std::function<void(const N
   for_each_statistics(*storage_, [&](const NodeStatistics& statistics, const Surface&) { f(statistics); });
 }
 
+void OccupancyMap::append_occupied_statistics(std::vector<NodeStatistics>& out) const {
+  out.reserve(out.size() + num_surfaces());
+  for_each_statistics(*storage_, [&](const NodeStatistics& statistics, const Surface&) { out.push_back(statistics); });
+}
+
 void OccupancyMap::for_each_occupied_surface(
     const std::function<void(const NodeStatistics&, const std::optional<Eigen::Vector3d>&)>& f) const {
   const NormalMode mode = storage_->config.normal_mode;

@@ -40,7 +40,7 @@ struct Builder {
     for (std::uint32_t c = begin; c < end; ++c) {
       const Cell& cell = out.cells[c];
       const Eigen::Vector3d d = cell.mean - centre;
-      const double w = cell.count;
+      const double w = cell.point_count;
       n += w;
       sum += w * d;
       sum_sq += w * (cell.covariance + d * d.transpose());
@@ -130,14 +130,13 @@ void radix_sort(std::vector<CellOrder>& order, std::vector<CellOrder>& buffer) {
 // The occupied cells of the map with their point statistics, in the map's order.
 void gather_cells(const OccupancyMap& map, std::vector<Cell>& cells) {
   cells.clear();
-  cells.reserve(map.num_surfaces());
-  map.for_each_occupied_statistics([&](const NodeStatistics& s) {
+  map.append_occupied_statistics(cells);
+  for (const Cell& s : cells) {
     if (s.key.cwiseAbs().maxCoeff() >= kKeyLimit) {
       throw InvalidArgument("navigable space: map cell (" + std::to_string(s.key.x()) + ", " + std::to_string(s.key.y()) + ", " +
                             std::to_string(s.key.z()) + ") is beyond 2^20 cells from the map origin; bring the scans near it");
     }
-    cells.push_back(Cell{s.key, s.point_count, s.mean, s.covariance, s.view_sum});
-  });
+  }
 }
 
 // The cells into octree order (out.cells) with their Morton codes below the top level.

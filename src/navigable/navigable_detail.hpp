@@ -15,14 +15,8 @@
 
 namespace planemap::navigable_detail {
 
-/// One occupied map cell with its point statistics.
-struct Cell {
-  Eigen::Vector3i key = Eigen::Vector3i::Zero();
-  std::uint32_t count = 0;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d view_sum = Eigen::Vector3d::Zero();
-};
+/// One occupied map cell with its point statistics (the map's own record: gathered without a copy).
+using Cell = NodeStatistics;
 
 /// The octree's leaves: leaf i holds cells[cell_begin[i], cell_end[i]) (cells are in octree order).
 struct Leaves {
