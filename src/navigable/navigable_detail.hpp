@@ -15,7 +15,7 @@
 
 namespace planemap::navigable_detail {
 
-/// One occupied map cell with its point statistics (the map's own record: gathered without a copy).
+/// One occupied map cell with its point statistics: the map's own record, appended in one copy.
 using Cell = NodeStatistics;
 
 /// The octree's leaves: leaf i holds cells[cell_begin[i], cell_end[i]) (cells are in octree order).
