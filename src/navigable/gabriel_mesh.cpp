@@ -139,10 +139,10 @@ void drop_duplicates(Scratch& s) {
   }
   s.begin[n] = static_cast<std::uint32_t>(out);
   s.neighbours.resize(out);
-  // Their coordinates beside them, for the ball tests' contiguous scans.
-  s.neighbour_xyz.resize(3 * out);
+  // Their coordinates beside them, one array per axis: the ball tests' scans are vectorized.
+  for (auto& axis : s.neighbour_xyz) axis.resize(out);
   for (std::size_t k = 0; k < out; ++k)
-    for (int a = 0; a < 3; ++a) s.neighbour_xyz[3 * k + static_cast<std::size_t>(a)] = s.points[s.neighbours[k]][a];
+    for (std::size_t a = 0; a < 3; ++a) s.neighbour_xyz[a][k] = s.points[s.neighbours[k]][static_cast<Eigen::Index>(a)];
 }
 
 // A triangle's diametral ball: its circumcircle's centre (in its plane) and radius.
@@ -163,12 +163,14 @@ bool ball_holds_a_point(const Scratch& s, const std::array<std::uint32_t, 3>& t,
   for (std::size_t vertex = 0; vertex < (small ? 1U : 3U); ++vertex) {
     const std::uint32_t v = t[vertex];
     unsigned any = 0;  // bitwise on purpose: no branch per neighbour
-    const double* xyz = s.neighbour_xyz.data();
+    const double *x = s.neighbour_xyz[0].data(), *y = s.neighbour_xyz[1].data(), *z = s.neighbour_xyz[2].data();
+    const std::uint32_t* ids = s.neighbours.data();
+    const double cx = ball.centre.x(), cy = ball.centre.y(), cz = ball.centre.z(), r2 = ball.radius_sq;
     for (std::uint32_t k = s.begin[v]; k < s.begin[v + 1]; ++k) {
-      const double dx = xyz[3 * k] - ball.centre.x(), dy = xyz[3 * k + 1] - ball.centre.y(), dz = xyz[3 * k + 2] - ball.centre.z();
-      const std::uint32_t p = s.neighbours[k];
-      any |= static_cast<unsigned>(dx * dx + dy * dy + dz * dz < ball.radius_sq) & static_cast<unsigned>(p != t[0]) &
-             static_cast<unsigned>(p != t[1]) & static_cast<unsigned>(p != t[2]);
+      const double dx = x[k] - cx, dy = y[k] - cy, dz = z[k] - cz;
+      const std::uint32_t p = ids[k];
+      any |= static_cast<unsigned>(dx * dx + dy * dy + dz * dz < r2) & static_cast<unsigned>(p != t[0]) & static_cast<unsigned>(p != t[1]) &
+             static_cast<unsigned>(p != t[2]);
     }
     if (any != 0) return true;
   }
@@ -286,13 +288,13 @@ void prune_to_reach(Scratch& s, double max_edge) {
     for (std::uint32_t k = b; k < e; ++k) {
       if ((s.points[s.neighbours[k]] - s.points[m]).squaredNorm() > radius_sq) continue;
       s.neighbours[out] = s.neighbours[k];
-      for (std::size_t a = 0; a < 3; ++a) s.neighbour_xyz[3 * out + a] = s.neighbour_xyz[3 * k + a];
+      for (auto& axis : s.neighbour_xyz) axis[out] = axis[k];
       ++out;
     }
   }
   s.begin[n] = static_cast<std::uint32_t>(out);
   s.neighbours.resize(out);
-  s.neighbour_xyz.resize(3 * out);
+  for (auto& axis : s.neighbour_xyz) axis.resize(out);
 }
 
 TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle, MeshScratch& scratch,

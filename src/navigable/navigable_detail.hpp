@@ -82,7 +82,7 @@ struct MeshScratch {
   std::vector<char> duplicate;                      // equals a point of lower input index
   std::vector<std::uint32_t> begin;                 // CSR: neighbours of m are [begin[m], begin[m + 1])
   std::vector<std::uint32_t> neighbours;            // positions in that order, ascending
-  std::vector<double> neighbour_xyz;                // their coordinates, 3 per neighbour
+  std::array<std::vector<double>, 3> neighbour_xyz; // their coordinates, one array per axis
   std::vector<std::int32_t> group_parent;           // planar obstacle leaves: union-find over their projected cells
   std::vector<std::int32_t> group_slot;             // ... each root's group
   std::vector<std::pair<Eigen::Vector3i, Eigen::Vector3i>> group_keys;   // ... the cell-key box of each group
