@@ -181,8 +181,9 @@ class OccupancyMap {
   void for_each_occupied_node(const std::function<void(const MapNode&)>& f) const;
   /// Calls f(statistics) for every occupied cell holding points, block by block.
   void for_each_occupied_statistics(const std::function<void(const NodeStatistics&)>& f) const;
-  /// Appends the statistics of every occupied cell holding points to @p out, in the order of
-  /// for_each_occupied_statistics, without a call per cell.
+  /// Appends the statistics of every occupied cell holding points to @p out, without a call per
+  /// cell, in the Morton (Z-) order of their keys: the cells of every aligned cube of 2^k cells are
+  /// consecutive, in an octree's depth-first order (children x, then y, then z, the low bit last).
   void append_occupied_statistics(std::vector<NodeStatistics>& out) const;
   /// Calls f(statistics, normal) for every occupied cell holding points, block by block, with the
   /// cell's MapNode::normal: what region growing reads, without the rest of MapNode (occupancy

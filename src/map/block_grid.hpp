@@ -31,6 +31,12 @@ using Mask = std::array<std::uint64_t, kMaskWords>;
 inline bool test_bit(const Mask& mask, int i) noexcept {
   return ((mask[static_cast<std::size_t>(i >> 6)] >> (i & 63)) & 1U) != 0U;
 }
+inline bool any_bit(const Mask& mask) noexcept {
+  for (const std::uint64_t word : mask) {
+    if (word != 0U) return true;
+  }
+  return false;
+}
 inline void set_bit(Mask& mask, int i) noexcept { mask[static_cast<std::size_t>(i >> 6)] |= std::uint64_t{1} << (i & 63); }
 inline void clear_bit(Mask& mask, int i) noexcept {
   mask[static_cast<std::size_t>(i >> 6)] &= ~(std::uint64_t{1} << (i & 63));

@@ -3,6 +3,7 @@
 #include "planemap/occupancy_map.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -433,20 +434,34 @@ void OccupancyMap::for_each_occupied_node(const std::function<void(const MapNode
 
 namespace {
 
+// The statistics of a cell holding points, in the map frame.
+void cell_statistics(const MapStorage& s, const map_internal::Block& block, int cell, const Surface& surface, NodeStatistics& statistics) {
+  statistics.key = map_internal::key_of(block.coord, cell);
+  statistics.point_count = surface.all.count;
+  statistics.mean = (statistics.key.cast<double>().array() + 0.5).matrix() * s.config.resolution + surface.all.mean();
+  statistics.covariance = surface.all.covariance();
+  statistics.view_sum = surface.view_sum.cast<double>();
+}
+
+// Calls f(cell, surface) for every occupied cell of a block that holds points, in cell order. Its
+// record is the next of the block's list for each cell with one (no rank count per cell).
+template <typename F>
+void for_each_occupied_surface_record(const MapStorage& s, const map_internal::Block& block, F&& f) {
+  std::size_t slot = 0;
+  map_internal::for_each_bit(block.has_surface, [&](int cell) {
+    const Surface& surface = s.surfaces[block.surface_ids[slot++]];
+    if (map_internal::test_bit(block.occupied, cell) && surface.all.count > 0) f(cell, surface);
+  });
+}
+
 // Every occupied cell holding points, block by block: its statistics (map frame) and its surface.
 template <typename F>
 void for_each_statistics(const MapStorage& s, F&& f) {
   NodeStatistics statistics;
   for (const auto& block : s.table.blocks) {
-    map_internal::for_each_bit(block->occupied, [&](int cell) {
-      const Surface* surface = find_surface(s.surfaces, *block, cell);
-      if (surface == nullptr || surface->all.count == 0) return;
-      statistics.key = map_internal::key_of(block->coord, cell);
-      statistics.point_count = surface->all.count;
-      statistics.mean = (statistics.key.cast<double>().array() + 0.5).matrix() * s.config.resolution + surface->all.mean();
-      statistics.covariance = surface->all.covariance();
-      statistics.view_sum = surface->view_sum.cast<double>();
-      f(statistics, *surface);
+    for_each_occupied_surface_record(s, *block, [&](int cell, const Surface& surface) {
+      cell_statistics(s, *block, cell, surface, statistics);
+      f(statistics, surface);
     });
   }
 }
@@ -457,9 +472,68 @@ void OccupancyMap::for_each_occupied_statistics(const std::function<void(const N
   for_each_statistics(*storage_, [&](const NodeStatistics& statistics, const Surface&) { f(statistics); });
 }
 
+namespace {
+
+// Bit i of v (i < 21) to bit 3 i: one axis of a Morton code.
+std::uint64_t spread_every_third_bit(std::uint64_t v) noexcept {
+  v &= 0x1FFFFFU;
+  v = (v | v << 32U) & 0x1F00000000FFFFU;
+  v = (v | v << 16U) & 0x1F0000FF0000FFU;
+  v = (v | v << 8U) & 0x100F00F00F00F00FU;
+  v = (v | v << 4U) & 0x10C30C30C30C30C3U;
+  v = (v | v << 2U) & 0x1249249249249249U;
+  return v;
+}
+
+// Morton code, x the most significant bit of each level, of a key offset to be non-negative.
+std::uint64_t morton_code(const Eigen::Vector3i& offset_key) noexcept {
+  return spread_every_third_bit(static_cast<std::uint64_t>(offset_key.x())) << 2U |
+         spread_every_third_bit(static_cast<std::uint64_t>(offset_key.y())) << 1U |
+         spread_every_third_bit(static_cast<std::uint64_t>(offset_key.z()));
+}
+
+// A block's cells in Morton order: the cell at each Morton position within the block, and back.
+struct BlockMortonTables {
+  std::array<std::uint16_t, map_internal::kBlockCells> cell_at{};
+  std::array<std::uint16_t, map_internal::kBlockCells> position_of{};
+  BlockMortonTables() noexcept {
+    for (int cell = 0; cell < map_internal::kBlockCells; ++cell) {
+      const auto m = static_cast<std::uint16_t>(morton_code(map_internal::key_of(Eigen::Vector3i::Zero(), cell)));
+      cell_at[m] = static_cast<std::uint16_t>(cell);
+      position_of[static_cast<std::size_t>(cell)] = m;
+    }
+  }
+};
+
+}  // namespace
+
 void OccupancyMap::append_occupied_statistics(std::vector<NodeStatistics>& out) const {
+  static const BlockMortonTables tables;
+  const MapStorage& s = *storage_;
   out.reserve(out.size() + num_surfaces());
-  for_each_statistics(*storage_, [&](const NodeStatistics& statistics, const Surface&) { out.push_back(statistics); });
+  // 1. The blocks that hold occupied cells, by the Morton code of their coordinates (offset by
+  //    2^20 cells, beyond which no key lies: inserts stop at 2^19).
+  constexpr int kOffset = (1 << 20) >> map_internal::kBlockBits;
+  std::vector<std::pair<std::uint64_t, const map_internal::Block*>> blocks;
+  for (const auto& block : s.table.blocks) {
+    if (map_internal::any_bit(block->occupied)) blocks.emplace_back(morton_code(block->coord.array() + kOffset), block);
+  }
+  std::sort(blocks.begin(), blocks.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  // 2. Each block's cells in Morton order: block code, then cell code, is the keys' Morton order.
+  std::array<const Surface*, map_internal::kBlockCells> surface_at{};
+  NodeStatistics statistics;
+  for (const auto& [code, block] : blocks) {
+    map_internal::Mask by_position{};
+    for_each_occupied_surface_record(s, *block, [&](int cell, const Surface& surface) {
+      const std::uint16_t position = tables.position_of[static_cast<std::size_t>(cell)];
+      map_internal::set_bit(by_position, position);
+      surface_at[position] = &surface;
+    });
+    map_internal::for_each_bit(by_position, [&](int position) {
+      cell_statistics(s, *block, tables.cell_at[static_cast<std::size_t>(position)], *surface_at[static_cast<std::size_t>(position)], statistics);
+      out.push_back(statistics);
+    });
+  }
 }
 
 void OccupancyMap::for_each_occupied_surface(

@@ -132,20 +132,6 @@ void Moments::add(const Eigen::Vector3d& d) noexcept {
   sum_sq[5] += d.z() * d.z();
 }
 
-Eigen::Vector3d Moments::mean() const noexcept {
-  if (count == 0) return Eigen::Vector3d::Zero();
-  return Eigen::Vector3d(sum[0], sum[1], sum[2]) / static_cast<double>(count);
-}
-
-Eigen::Matrix3d Moments::covariance() const noexcept {
-  if (count == 0) return Eigen::Matrix3d::Zero();
-  const double n = static_cast<double>(count);
-  Eigen::Matrix3d second;
-  second << sum_sq[0], sum_sq[1], sum_sq[2], sum_sq[1], sum_sq[3], sum_sq[4], sum_sq[2], sum_sq[4], sum_sq[5];
-  const Eigen::Vector3d m = mean();
-  return second / n - m * m.transpose();
-}
-
 // ---- params, rng ----------------------------------------------------------------------------
 SurfaceParams SurfaceParams::from(const OccupancyMapConfig& config) noexcept {
   SurfaceParams params;

@@ -4,7 +4,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -16,12 +15,20 @@ namespace planemap::navigable_detail {
 namespace {
 
 
+// Bits 0-5 of an index to bits 0, 3, ..., 15: one axis of a Morton code below a top cube of at
+// most 2^6 cells (NavigableSpaceConfig::leaf_levels <= 6).
+constexpr std::array<std::uint32_t, 64> kSpreadBits = [] {
+  std::array<std::uint32_t, 64> spread{};
+  for (std::uint32_t v = 0; v < 64; ++v)
+    for (std::uint32_t b = 0; b < 6; ++b) spread[v] |= ((v >> b) & 1U) << (3U * b);
+  return spread;
+}();
+
+// The Morton code of a cell inside its top cube (x the high bit of each level).
 std::uint32_t morton_below(const Eigen::Vector3i& key, int levels) {
-  std::uint32_t code = 0;
-  for (int b = levels - 1; b >= 0; --b) {
-    code = (code << 3U) | static_cast<std::uint32_t>(((key.x() >> b) & 1) << 2 | ((key.y() >> b) & 1) << 1 | ((key.z() >> b) & 1));
-  }
-  return code;
+  const int low = (1 << levels) - 1;
+  return kSpreadBits[static_cast<std::size_t>(key.x() & low)] << 2U | kSpreadBits[static_cast<std::size_t>(key.y() & low)] << 1U |
+         kSpreadBits[static_cast<std::size_t>(key.z() & low)];
 }
 
 struct Builder {
@@ -94,42 +101,9 @@ struct Builder {
   }
 };
 
-// Top cube (x, y, z; each within +-2^(20 - levels) as keys are within +-2^20) and Morton code
-// (3 levels bits) in 63 bits, most significant first: integer order is octree order.
-std::uint64_t order_code(const Eigen::Vector3i& top, std::uint32_t morton, int levels) {
-  const auto bits = static_cast<std::uint32_t>(kKeyBits - levels), below = static_cast<std::uint32_t>(3 * levels);
-  const auto offset = [&](int t) { return static_cast<std::uint64_t>(t + (1 << (bits - 1U))); };
-  return (offset(top.x()) << (2U * bits + below)) | (offset(top.y()) << (bits + below)) | (offset(top.z()) << below) | morton;
-}
-
-// The top cube of an order code (its x, y, z fields less their offset).
-Eigen::Vector3i top_of(std::uint64_t code, int levels) {
-  const auto bits = static_cast<std::uint32_t>(kKeyBits - levels), below = static_cast<std::uint32_t>(3 * levels);
-  const std::uint64_t mask = (std::uint64_t{1} << bits) - 1U;
-  const auto field = [&](std::uint32_t shift) { return static_cast<int>((code >> shift) & mask) - (1 << (bits - 1U)); };
-  return {field(2U * bits + below), field(bits + below), field(below)};
-}
-
-// Sorts by code, least significant 11-bit digit first (only the digits where the codes differ):
-// a few linear passes instead of a comparison sort.
-void radix_sort(std::vector<CellOrder>& order, std::vector<CellOrder>& buffer) {
-  if (order.size() < 2) return;
-  std::uint64_t lo = order[0].code, hi = order[0].code;
-  for (const CellOrder& o : order) lo = std::min(lo, o.code), hi = std::max(hi, o.code);
-  const int bits = 64 - std::countl_zero(hi - lo);
-  buffer.resize(order.size());
-  for (int shift = 0; shift < bits; shift += 11) {
-    std::array<std::uint32_t, 2049> start{};
-    for (const CellOrder& o : order) ++start[(((o.code - lo) >> shift) & 2047U) + 1];
-    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
-    for (const CellOrder& o : order) buffer[start[((o.code - lo) >> shift) & 2047U]++] = o;
-    order.swap(buffer);
-  }
-}
-
-// The occupied cells of the map with their point statistics, in the map's order.
+// The occupied cells of the map with their point statistics, in Morton order: the cells of every
+// top cube, and of every cube below it, are consecutive (octree order).
 void gather_cells(const OccupancyMap& map, std::vector<Cell>& cells) {
-  cells.clear();
   map.append_occupied_statistics(cells);
   for (const Cell& s : cells) {
     if (s.key.cwiseAbs().maxCoeff() >= kKeyLimit) {
@@ -139,30 +113,12 @@ void gather_cells(const OccupancyMap& map, std::vector<Cell>& cells) {
   }
 }
 
-// The cells into octree order (out.cells) with their Morton codes below the top level.
-void sort_cells(int levels, LeafScratch& scratch, Leaves& out) {
-  const std::vector<Cell>& cells = scratch.gathered;
-  scratch.order.resize(cells.size());
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    const Eigen::Vector3i& k = cells[i].key;
-    const Eigen::Vector3i top(k.x() >> levels, k.y() >> levels, k.z() >> levels);
-    scratch.order[i] = CellOrder{order_code(top, morton_below(k, levels), levels), static_cast<std::uint32_t>(i)};
-  }
-  radix_sort(scratch.order, scratch.sort_buffer);
-  out.cells.reserve(cells.size());
-  scratch.morton.clear();
-  scratch.morton.reserve(cells.size());
-  const std::uint64_t morton_mask = (std::uint64_t{1} << (3U * static_cast<std::uint32_t>(levels))) - 1U;
-  for (const CellOrder& o : scratch.order) {
-    out.cells.push_back(cells[o.index]);
-    scratch.morton.push_back(static_cast<std::uint32_t>(o.code & morton_mask));
-  }
-}
+Eigen::Vector3i top_of(const Eigen::Vector3i& key, int levels) { return {key.x() >> levels, key.y() >> levels, key.z() >> levels}; }
 
 }  // namespace
 
 void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, Leaves& out, LeafScratch& scratch) {
-  // 1. Empty the buffers (their memory stays) and gather the occupied cells.
+  // 1. Empty the buffers (their memory stays) and gather the occupied cells in octree order.
   out.cells.clear();
   out.cell_begin.clear();
   out.cell_end.clear();
@@ -170,20 +126,22 @@ void build_leaves(const OccupancyMap& map, const NavigableSpaceConfig& config, L
   out.covariance.clear();
   out.resolution = map.resolution();
   out.top_level = config.leaf_levels;
-  gather_cells(map, scratch.gathered);
-  if (scratch.gathered.empty()) return;
-  // 2. Octree order.
+  gather_cells(map, out.cells);
+  if (out.cells.empty()) return;
+  // 2. Each cell's place below its top cube.
   const int levels = config.leaf_levels;
-  sort_cells(levels, scratch, out);
-  // 3. Top-down: each top cube, split where it is not planar.
+  scratch.morton.clear();
+  scratch.morton.reserve(out.cells.size());
+  for (const Cell& cell : out.cells) scratch.morton.push_back(morton_below(cell.key, levels));
+  // 3. Top-down: each top cube (a run of cells), split where it is not planar.
   Builder builder{config, out, scratch.morton};
-  const std::vector<CellOrder>& order = scratch.order;
-  const auto below = static_cast<std::uint32_t>(3 * levels);
+  const auto num_cells = static_cast<std::uint32_t>(out.cells.size());
   std::uint32_t begin = 0;
-  while (begin < order.size()) {
-    std::uint32_t end = begin;
-    while (end < order.size() && (order[end].code >> below) == (order[begin].code >> below)) ++end;
-    builder.visit(levels, top_of(order[begin].code, levels), begin, end);
+  while (begin < num_cells) {
+    const Eigen::Vector3i top = top_of(out.cells[begin].key, levels);
+    std::uint32_t end = begin + 1;
+    while (end < num_cells && top_of(out.cells[end].key, levels) == top) ++end;
+    builder.visit(levels, top, begin, end);
     begin = end;
   }
   // 4. Navigable candidates: planar and within the slope limit of up (the normal faces the sensor,

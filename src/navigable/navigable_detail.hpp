@@ -34,19 +34,8 @@ struct Leaves {
   }
 };
 
-/// A cell's place in octree order: its top-level cube, then the Morton code inside it, packed into
-/// one integer that sorts in that order.
-struct CellOrder {
-  std::uint64_t code = 0;
-  std::uint32_t index = 0;  // in LeafScratch::gathered
-  bool operator<(const CellOrder& o) const noexcept { return code < o.code; }
-};
-
 /// The buffers build_leaves() fills on the way (kept between extractions).
 struct LeafScratch {
-  std::vector<Cell> gathered;        // the map's cells in its order
-  std::vector<CellOrder> order;
-  std::vector<CellOrder> sort_buffer;
   std::vector<std::uint32_t> morton;  // per cell, in octree order
 };
 

@@ -362,6 +362,55 @@ TEST(OccupancyMap, OccupiedWithinMatchesBruteForce) {
   }
 }
 
+// Morton code of a key by brute force: bit b of x, y, z (offset by 2^20) to bits 3b + 2, 3b + 1, 3b.
+std::uint64_t brute_force_morton(const Eigen::Vector3i& key) {
+  std::uint64_t code = 0;
+  for (int b = 0; b < 21; ++b) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const auto bit = static_cast<std::uint64_t>(((key[axis] + (1 << 20)) >> b) & 1);
+      code |= bit << (3 * b + 2 - axis);
+    }
+  }
+  return code;
+}
+
+TEST(OccupancyMap, AppendedStatisticsAreTheCellsInMortonOrder) {
+  OccupancyMapConfig config;
+  config.resolution = 0.05;
+  config.cast_rays = false;
+  OccupancyMap map(config);
+  std::vector<NodeStatistics> none;
+  map.append_occupied_statistics(none);
+  EXPECT_TRUE(none.empty());
+  // Points on both sides of every axis (negative keys), over many blocks.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-2.0F, 2.0F);
+  std::vector<Eigen::Vector3f> points(6000);
+  for (auto& p : points) p = {u(rng), u(rng), u(rng)};
+  (void)map.insert(points, Eigen::Vector3f(0.0F, 0.0F, 5.0F));
+  std::vector<NodeStatistics> expected;
+  map.for_each_occupied_statistics([&](const NodeStatistics& s) { expected.push_back(s); });
+  ASSERT_GT(expected.size(), 4000U);
+  std::vector<NodeStatistics> got(1);  // appended after what is there
+  map.append_occupied_statistics(got);
+  ASSERT_EQ(got.size(), expected.size() + 1);
+  got.erase(got.begin());
+  for (std::size_t i = 1; i < got.size(); ++i) {
+    ASSERT_LT(brute_force_morton(got[i - 1].key), brute_force_morton(got[i].key)) << "at " << i;
+  }
+  // The same statistics as the block-by-block visit, cell by cell.
+  std::sort(expected.begin(), expected.end(), [](const NodeStatistics& a, const NodeStatistics& b) {
+    return brute_force_morton(a.key) < brute_force_morton(b.key);
+  });
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].key, expected[i].key);
+    EXPECT_EQ(got[i].point_count, expected[i].point_count);
+    EXPECT_EQ(got[i].mean, expected[i].mean);
+    EXPECT_EQ(got[i].covariance, expected[i].covariance);
+    EXPECT_EQ(got[i].view_sum, expected[i].view_sum);
+  }
+}
+
 // ---- export ------------------------------------------------------------------------------------
 TEST(OccupancyMap, ExportRoundTripsThroughLibOctomap) {
   OccupancyMapConfig config;

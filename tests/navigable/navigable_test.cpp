@@ -12,6 +12,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include "planemap/error.hpp"
 #include "planemap/navigable_evaluation.hpp"
@@ -275,6 +276,42 @@ TEST(NavigableSpace, ATallStepSeparatesTwoSpacesAndALowOneDoesNot) {
     } else {
       EXPECT_EQ(*floor.begin(), *far.begin()) << "a " << step << " m step is within the limit";
     }
+  }
+}
+
+// The leaves must partition the map's cells whatever the top-leaf size, also where a top leaf is
+// smaller than the map's storage blocks (the cells arrive in Morton order, not block by block).
+TEST(NavigableSpace, LeavesPartitionTheMapsCellsAtEveryTopLeafSize) {
+  const PointCloud cloud = terrain(0.15, 0.0);  // both sides of x = 0 and y = 0: negative keys too
+  for (int levels = 0; levels <= 6; ++levels) {
+    NavigableSpaceConfig config;
+    config.leaf_levels = levels;
+    NavigableSpacePipeline pipeline(config);
+    const NavigableSpaceUpdate update = pipeline.update(cloud);
+    std::size_t map_points = 0;
+    pipeline.map().for_each_occupied_statistics([&](const NodeStatistics& s) { map_points += s.point_count; });
+    const double resolution = pipeline.map().resolution();
+    std::set<std::tuple<int, int, int, int>> cubes;
+    std::size_t leaf_points = 0;
+    for (const NavigableLeaf& leaf : update.result.leaves) {
+      ASSERT_LE(leaf.level, levels);
+      EXPECT_TRUE(cubes.insert({leaf.level, leaf.key.x(), leaf.key.y(), leaf.key.z()}).second) << "a cube listed twice at levels " << levels;
+      const double edge = resolution * (1 << leaf.level);
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_GE(leaf.mean[a], leaf.key[a] * edge - 1e-9);
+        EXPECT_LE(leaf.mean[a], (leaf.key[a] + 1) * edge + 1e-9);
+      }
+      leaf_points += leaf.num_points;
+    }
+    // No leaf lies inside another: none of a leaf's enclosing cubes is a leaf.
+    for (const NavigableLeaf& leaf : update.result.leaves) {
+      for (int m = leaf.level + 1; m <= levels; ++m) {
+        const int shift = m - leaf.level;
+        EXPECT_EQ(cubes.count({m, leaf.key.x() >> shift, leaf.key.y() >> shift, leaf.key.z() >> shift}), 0U) << "levels " << levels;
+      }
+    }
+    EXPECT_EQ(leaf_points, map_points) << "levels " << levels;
+    EXPECT_GT(update.result.spaces.size(), 0U) << "levels " << levels;
   }
 }
 
