@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "map/map_storage.hpp"
@@ -458,7 +459,18 @@ void for_each_occupied_surface_record(const MapStorage& s, const map_internal::B
 template <typename F>
 void for_each_statistics(const MapStorage& s, F&& f) {
   NodeStatistics statistics;
-  for (const auto& block : s.table.blocks) {
+  const auto& blocks = s.table.blocks;
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    if (b + 1 < blocks.size()) {
+      for (const std::uint32_t id : blocks[b + 1]->surface_ids) {
+        const auto* record = reinterpret_cast<const char*>(&s.surfaces[id]);
+        __builtin_prefetch(record);
+        __builtin_prefetch(record + 64);
+        __builtin_prefetch(record + 128);
+        __builtin_prefetch(record + offsetof(Surface, ring) - 1);
+      }
+    }
+    const map_internal::Block* block = blocks[b];
     for_each_occupied_surface_record(s, *block, [&](int cell, const Surface& surface) {
       cell_statistics(s, *block, cell, surface, statistics);
       f(statistics, surface);
@@ -522,7 +534,20 @@ void OccupancyMap::append_occupied_statistics(std::vector<NodeStatistics>& out) 
   // 2. Each block's cells in Morton order: block code, then cell code, is the keys' Morton order.
   std::array<const Surface*, map_internal::kBlockCells> surface_at{};
   NodeStatistics statistics;
-  for (const auto& [code, block] : blocks) {
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    // What NodeStatistics reads of the next block's records (count, moments, view sum: their first
+    // 92 bytes, at most three cache lines) starts loading while this one is read: the records lie
+    // scattered over the pool (allocated in scan order). Written out here: the same prefetches
+    // in a helper function measured 2 ms slower on the street's 94k cells.
+    if (b + 1 < blocks.size()) {
+      for (const std::uint32_t id : blocks[b + 1].second->surface_ids) {
+        const auto* record = reinterpret_cast<const char*>(&s.surfaces[id]);
+        __builtin_prefetch(record);
+        __builtin_prefetch(record + 64);
+        __builtin_prefetch(record + offsetof(Surface, view_sum) + sizeof(Surface::view_sum) - 1);
+      }
+    }
+    const map_internal::Block* block = blocks[b].second;
     map_internal::Mask by_position{};
     for_each_occupied_surface_record(s, *block, [&](int cell, const Surface& surface) {
       const std::uint16_t position = tables.position_of[static_cast<std::size_t>(cell)];

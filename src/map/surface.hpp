@@ -42,9 +42,9 @@ struct Moments {
 
 /// Surface record of one node. Points are stored relative to the cell centre.
 struct Surface {
-  Moments all;      // every point since the node was created
+  Moments all;                                         // every point since the node was created
+  Eigen::Vector3f view_sum = Eigen::Vector3f::Zero();  // sum of unit vectors point -> sensor (beside `all`: read together)
   Moments inliers;  // points within the inlier distance of the current plane: its least-squares support
-  Eigen::Vector3f view_sum = Eigen::Vector3f::Zero();  // sum of unit vectors point -> sensor
   Eigen::Vector3f plane_normal = Eigen::Vector3f::Zero();  // unit, oriented toward view_sum
   float plane_offset = 0.0F;                               // plane: normal . d = offset
   std::uint16_t plane_inliers = 0;
