@@ -337,6 +337,35 @@ TEST(NavigableSpace, ARampWithinTheSlopeLimitJoinsTheFloorAndASteeperOneDoesNot)
   EXPECT_EQ(grid.cells[static_cast<std::size_t>(y * grid.width + fx)], TraversabilityGrid::kFree);
 }
 
+// A kerb's face seen by three scan lines (a far spinning LIDAR's rings), each a line of sparse cells
+// beside dense road and sidewalk. The lines rise by more than a step within one x-y column, so the
+// middle one is an obstacle too, not only the top one that stands 10 cm above the road (without
+// the column rule, half of its cells were unknown). The bottom one, 3 cm up, is within a step of the
+// road and joins the road's leaves at the kerb's foot: not checked.
+TEST(NavigableSpace, ScanLinesStackedOnAKerbsFaceAreObstacles) {
+  PointCloud cloud;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  const auto add = [&](double x, double y, double z) { cloud.points.emplace_back(x, y, z + noise(rng)); };
+  for (double y = -1.0; y < 1.0; y += 0.02) {
+    for (double x = -1.5; x < 0.95; x += 0.02) add(x, y, 0.0);   // road
+    for (double x = 1.01; x < 2.5; x += 0.02) add(x, y, 0.15);   // sidewalk
+  }
+  for (const double z : {0.03, 0.08, 0.12})
+    for (double y = -1.0; y < 1.0; y += 0.04) cloud.points.emplace_back(0.97, y, z);  // the face: one 5 cm cell row in x
+  cloud.sensor_pose = Eigen::Translation3d(-3.0, 0.0, 1.5) * Eigen::Isometry3d::Identity();
+  cloud.set_unorganized();
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceUpdate update = pipeline.update(cloud);
+  for (const double z : {0.08, 0.12}) {
+    std::size_t cells = 0;  // obstacle cells of the line (one mean each): 40 along its 2 m
+    for (const Eigen::Vector3d& p : update.result.obstacle_points) cells += std::abs(p.x() - 0.97) < 0.02 && std::abs(p.z() - z) < 0.01;
+    EXPECT_EQ(cells, 40U) << "the scan line at z = " << z << " m";
+  }
+  // The road and the sidewalk stay navigable: two spaces, the kerb (15 cm) between them.
+  EXPECT_EQ(update.result.spaces.size(), 2U);
+}
+
 TEST(NavigableSpace, RegionsContractAndOutputs) {
   NavigableSpacePipeline pipeline;
   const NavigableSpaceUpdate update = pipeline.update(terrain(0.15, 0.0));
@@ -575,9 +604,10 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
     EXPECT_LT(meshed[0][name], 0.45) << name;
     EXPECT_GT(meshed[1][name], 0.85) << name;
   }
-  // The kerbs' feet (sparse leaves beside the kerbs' obstacle leaves, below the height test) are
-  // obstacles and meshed too.
-  for (const std::string name : {"kerb north", "kerb south"}) EXPECT_GE(meshed[1][name], 0.9) << name;
+  // The kerbs' feet (sparse leaves beside the kerbs' obstacle leaves, below the height test) and the
+  // scan lines on their faces (a column of cells rising by a step) are obstacles and meshed too:
+  // the 95 %.
+  for (const std::string name : {"kerb north", "kerb south"}) EXPECT_GE(meshed[1][name], 0.95) << name;
   // Near objects stay as meshed as they were.
   for (const std::string name : {"building north 1", "building south 1", "car north 0", "pole north 0", "end wall west"}) {
     EXPECT_GE(meshed[1][name], 0.95) << name;
