@@ -461,6 +461,8 @@ void for_each_statistics(const MapStorage& s, F&& f) {
   NodeStatistics statistics;
   const auto& blocks = s.table.blocks;
   for (std::size_t b = 0; b < blocks.size(); ++b) {
+    // The next block's records, up to their point reservoir (f may read the plane too), start
+    // loading while this one is read, as in append_occupied_statistics below.
     if (b + 1 < blocks.size()) {
       for (const std::uint32_t id : blocks[b + 1]->surface_ids) {
         const auto* record = reinterpret_cast<const char*>(&s.surfaces[id]);
