@@ -111,6 +111,8 @@ class NeighbourTable {
     Window window(stencil.side);
     neighbour_.reserve(keys.size() * 16);
     d2_.reserve(keys.size() * 16);
+    scratch_id_.resize(stencil.size);
+    scratch_d2_.resize(stencil.size);
     const KeyGroups& blocks = order.groups;
     for (std::size_t b = 0; b < blocks.keys.size(); ++b) {
       // The window: every node of this block and of the blocks around it that lies within reach.
@@ -149,10 +151,12 @@ class NeighbourTable {
     int dy, dz, half;
     std::uint32_t bits;  // the row's 2 half + 1 cells, less the centre on the centre row
     int d2_yz;
+    int row_offset;  // dy + side dz: the row's index in the window less the centre's
   };
   struct Stencil {
     std::vector<Row> rows;
     int reach = 0, side = 0, max_d2 = 0;  // side: of the window, <= 28 (radius <= 10 cells): a row fits 32 bits
+    std::size_t size = 0;                 // offsets
   };
   static Stencil make_stencil(double radius) {
     Stencil stencil;
@@ -161,13 +165,15 @@ class NeighbourTable {
     for (const auto& offset : neighbour_offsets(radius, 1.0)) {
       stencil.max_d2 = std::max(stencil.max_d2, offset.squaredNorm());
       auto& rows = stencil.rows;
-      if (rows.empty() || rows.back().dy != offset.y() || rows.back().dz != offset.z()) rows.push_back({offset.y(), offset.z(), 0, 0, 0});
+      if (rows.empty() || rows.back().dy != offset.y() || rows.back().dz != offset.z()) rows.push_back({offset.y(), offset.z(), 0, 0, 0, 0});
       rows.back().half = std::max(rows.back().half, std::abs(offset.x()));
     }
     for (Row& r : stencil.rows) {
       r.bits = (std::uint32_t{2} << (2 * r.half)) - 1U;
       if (r.dy == 0 && r.dz == 0) r.bits &= ~(std::uint32_t{1} << r.half);  // the node itself
       r.d2_yz = r.dy * r.dy + r.dz * r.dz;
+      r.row_offset = r.dy + stencil.side * r.dz;
+      stencil.size += static_cast<std::size_t>(std::popcount(r.bits));
     }
     return stencil;
   }
@@ -222,21 +228,36 @@ class NeighbourTable {
     std::vector<std::int32_t> members;  // positions in BlockOrder::sorted_keys
   };
   static WindowMembers window_members(const BlockOrder& order, const BlockLookup& lookup, int reach) {
-    const std::size_t num_blocks = order.groups.keys.size();
-    const auto for_each_window = [&](const Eigen::Vector3i& key, auto&& f) {
-      for (int z = (key.z() - reach) >> 3; z <= (key.z() + reach) >> 3; ++z)
-        for (int y = (key.y() - reach) >> 3; y <= (key.y() + reach) >> 3; ++y)
-          for (int x = (key.x() - reach) >> 3; x <= (key.x() + reach) >> 3; ++x)
+    const KeyGroups& blocks = order.groups;
+    const std::size_t num_blocks = blocks.keys.size();
+    // Key k (sorted order) lies in block b; the windows it is in are those of the blocks its
+    // reach touches: its own alone for a key deep enough inside (no lookup), else a few more.
+    const auto for_each_window = [&](std::size_t b, std::size_t k, auto&& f) {
+      const Eigen::Vector3i& key = order.sorted_keys[k];
+      const Eigen::Vector3i lo((key.x() - reach) >> 3, (key.y() - reach) >> 3, (key.z() - reach) >> 3);
+      const Eigen::Vector3i hi((key.x() + reach) >> 3, (key.y() + reach) >> 3, (key.z() + reach) >> 3);
+      if (lo == hi) {
+        f(b);
+        return;
+      }
+      for (int z = lo.z(); z <= hi.z(); ++z)
+        for (int y = lo.y(); y <= hi.y(); ++y)
+          for (int x = lo.x(); x <= hi.x(); ++x)
             if (const std::int32_t w = lookup.find(Eigen::Vector3i(x, y, z)); w >= 0) f(static_cast<std::size_t>(w));
+    };
+    const auto for_each_key = [&](auto&& f) {
+      for (std::size_t b = 0; b < num_blocks; ++b)
+        for (auto k = static_cast<std::size_t>(blocks.first[b]); k < static_cast<std::size_t>(blocks.first[b + 1]); ++k) f(b, k);
     };
     WindowMembers out;
     out.begin.assign(num_blocks + 1, 0);
-    for (const auto& key : order.sorted_keys) for_each_window(key, [&](std::size_t w) { ++out.begin[w + 1]; });
+    for_each_key([&](std::size_t b, std::size_t k) { for_each_window(b, k, [&](std::size_t w) { ++out.begin[w + 1]; }); });
     std::partial_sum(out.begin.begin(), out.begin.end(), out.begin.begin());
     out.members.resize(out.begin.back());
     std::vector<std::uint32_t> fill(out.begin.begin(), out.begin.end() - 1);
-    for (std::size_t k = 0; k < order.sorted_keys.size(); ++k)
-      for_each_window(order.sorted_keys[k], [&](std::size_t w) { out.members[fill[w]++] = static_cast<std::int32_t>(k); });
+    for_each_key([&](std::size_t b, std::size_t k) {
+      for_each_window(b, k, [&](std::size_t w) { out.members[fill[w]++] = static_cast<std::int32_t>(k); });
+    });
     return out;
   }
 
@@ -256,26 +277,39 @@ class NeighbourTable {
     void clear(const Eigen::Vector3i& local) { row_mask[static_cast<std::size_t>(local.y() + side * local.z())] = 0; }
   };
 
-  // Node @p i's list, read row by row from the window's masks: only the occupied cells.
+  // Node @p i's list, read row by row from the window's masks: only the occupied cells. Written to
+  // a scratch list through plain pointers and appended once: a push_back per neighbour would
+  // reload the window's fields after every store (they might alias).
   void append(std::size_t i, const Window& window, const Eigen::Vector3i& local, const Stencil& stencil) {
-    begin_[i] = static_cast<std::uint32_t>(neighbour_.size());
+    const int side = window.side, x = local.x(), base = local.y() + side * local.z();
+    const std::uint32_t* masks = window.row_mask.data();
+    const std::int32_t* ids = window.ids.data();
+    std::int32_t* out_id = scratch_id_.data();
+    std::uint16_t* out_d2 = scratch_d2_.data();
     for (const Row& r : stencil.rows) {
-      const int row = local.y() + r.dy + window.side * (local.z() + r.dz);
-      std::uint32_t bits = (window.row_mask[static_cast<std::size_t>(row)] >> (local.x() - r.half)) & r.bits;
-      const std::int32_t* line = window.ids.data() + window.side * row + local.x() - r.half;
+      const int row = base + r.row_offset;
+      std::uint32_t bits = (masks[static_cast<std::size_t>(row)] >> (x - r.half)) & r.bits;
+      if (bits == 0U) continue;
+      const std::int32_t* line = ids + side * row + x - r.half;
       for (; bits != 0U; bits &= bits - 1U) {
         const int at = std::countr_zero(bits);
-        neighbour_.push_back(line[at]);
-        d2_.push_back(static_cast<std::uint16_t>((at - r.half) * (at - r.half) + r.d2_yz));
+        *out_id++ = line[at];
+        *out_d2++ = static_cast<std::uint16_t>((at - r.half) * (at - r.half) + r.d2_yz);
       }
     }
-    count_[i] = static_cast<std::uint32_t>(neighbour_.size()) - begin_[i];
+    const auto n = static_cast<std::size_t>(out_id - scratch_id_.data());
+    begin_[i] = static_cast<std::uint32_t>(neighbour_.size());
+    count_[i] = static_cast<std::uint32_t>(n);
+    neighbour_.insert(neighbour_.end(), scratch_id_.data(), scratch_id_.data() + n);
+    d2_.insert(d2_.end(), scratch_d2_.data(), scratch_d2_.data() + n);
   }
 
   static Eigen::Vector3i block_key(const Eigen::Vector3i& key) { return {key.x() >> 3, key.y() >> 3, key.z() >> 3}; }
   std::vector<std::uint32_t> begin_, count_;  // per node, its span of neighbour_ / d2_
   std::vector<std::int32_t> neighbour_;
   std::vector<std::uint16_t> d2_;
+  std::vector<std::int32_t> scratch_id_;   // one node's list while it is read (the stencil's size)
+  std::vector<std::uint16_t> scratch_d2_;
   int max_d2_ = 0;  // of the stencil
 };
 
