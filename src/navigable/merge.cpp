@@ -298,23 +298,21 @@ std::vector<NavigableSpace> form_spaces(Merge& m, std::vector<Polygon3d>& patche
 // each a sparse leaf), else unknown.
 void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vector<std::int32_t>& space_of_root, std::vector<NavigableSpace>& spaces) {
   auto& all = m.leaves.leaves;
+  const auto in_space = [&](std::size_t k) { return m.navigable[k] && space_of_root[static_cast<std::size_t>(m.root(k))] >= 0; };
   GroundBlocks ground;
   for (std::size_t i = 0; i < all.size(); ++i)
-    if (m.navigable[i] && space_of_root[static_cast<std::size_t>(m.root(i))] >= 0) ground.add(all[i].mean);
-  // A leaf of its size or larger that touches it and is an obstacle (not sparse, in no space).
-  std::vector<std::int32_t> touching;
-  const auto in_space = [&](std::size_t k) { return m.navigable[k] && space_of_root[static_cast<std::size_t>(m.root(k))] >= 0; };
-  const auto touches_obstacle = [&](std::size_t i) {
-    m.index.touching(m.leaves, static_cast<std::int32_t>(i), touching);
+    if (in_space(i)) ground.add(all[i].mean);
+  // Whether one of the leaves that touch it is an obstacle (not sparse, in no space).
+  const auto touches_obstacle = [&](const std::vector<std::int32_t>& touching) {
     return std::any_of(touching.begin(), touching.end(), [&](std::int32_t j) {
       const auto k = static_cast<std::size_t>(j);
       return !all[k].sparse && !in_space(k);
     });
   };
   // Whether the surface rises by more than a step within one x-y column of the leaf's cells, among
-  // its cells and those of the leaves it touches: a scan line on a kerb's face above the road's,
-  // or stacked on the next one (the touching list is the one touches_obstacle just filled).
-  const auto column_rises = [&](std::size_t i) {
+  // its cells and those of the leaves that touch it: a scan line on a kerb's face above the
+  // road's, or stacked on the next one.
+  const auto column_rises = [&](std::size_t i, const std::vector<std::int32_t>& touching) {
     const auto column = [&](std::uint32_t c) { return m.leaves.cells[c].key.head<2>(); };
     double lowest = INFINITY, highest = -INFINITY;
     const auto take = [&](std::size_t k) {
@@ -330,6 +328,7 @@ void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vecto
     for (const std::int32_t j : touching) take(static_cast<std::size_t>(j));
     return highest - lowest >= m.config.max_step_height;
   };
+  std::vector<std::int32_t> touching;
   for (std::size_t i = 0; i < all.size(); ++i) {
     NavigableLeaf& leaf = all[i];
     const std::int32_t space = m.navigable[i] ? space_of_root[static_cast<std::size_t>(m.root(i))] : -1;
@@ -339,7 +338,11 @@ void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vecto
       spaces[static_cast<std::size_t>(space)].leaves.push_back(static_cast<std::int32_t>(i));
       spaces[static_cast<std::size_t>(space)].patches.push_back(std::move(patches[i]));
     } else if (leaf.sparse) {
-      const bool obstacle = sparse_obstacle(m.leaves, i, ground, m.config.sparse_obstacle_height) || touches_obstacle(i) || column_rises(i);
+      bool obstacle = sparse_obstacle(m.leaves, i, ground, m.config.sparse_obstacle_height);
+      if (!obstacle) {
+        m.index.touching(m.leaves, static_cast<std::int32_t>(i), touching);
+        obstacle = touches_obstacle(touching) || column_rises(i, touching);
+      }
       leaf.cls = obstacle ? LeafClass::kObstacle : LeafClass::kUnknown;
     } else {
       leaf.cls = LeafClass::kObstacle;
