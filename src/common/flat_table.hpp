@@ -27,6 +27,26 @@ inline constexpr int kKeyLimit = 1 << (kKeyBits - 1);
           static_cast<int>(packed & kField) - kKeyLimit};
 }
 
+/// Bit i of @p v (i < 21) moved to bit 3 i: one axis of a Morton code.
+[[nodiscard]] constexpr std::uint64_t spread_bits3(std::uint64_t v) noexcept {
+  v &= 0x1FFFFFU;
+  v = (v | v << 32U) & 0x1F00000000FFFFU;
+  v = (v | v << 16U) & 0x1F0000FF0000FFU;
+  v = (v | v << 8U) & 0x100F00F00F00F00FU;
+  v = (v | v << 4U) & 0x10C30C30C30C30C3U;
+  v = (v | v << 2U) & 0x1249249249249249U;
+  return v;
+}
+
+/// Morton (Z-order) code of a key with |k| < 2^20 per axis, offset like pack_key(): the bits of x,
+/// y and z interleaved, x the most significant of each level. Integer order is an octree's
+/// depth-first order: the keys of every aligned cube of 2^k cells are consecutive, and the low 3 k
+/// bits are the key's place in its cube.
+[[nodiscard]] inline std::uint64_t morton_code(const Eigen::Vector3i& k) noexcept {
+  return spread_bits3(static_cast<std::uint64_t>(k.x() + kKeyLimit)) << 2U | spread_bits3(static_cast<std::uint64_t>(k.y() + kKeyLimit)) << 1U |
+         spread_bits3(static_cast<std::uint64_t>(k.z() + kKeyLimit));
+}
+
 /// An open-addressing hash table (linear probing) from packed keys (< 2^63, see pack_key) to
 /// values: one array, no node per entry, for lookups in inner loops (per node, leaf or point).
 template <typename Value>

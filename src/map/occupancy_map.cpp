@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <string>
 
+#include "common/flat_table.hpp"
 #include "map/map_storage.hpp"
 #include "map/ray_cast.hpp"
 #include "planemap/error.hpp"
@@ -488,31 +489,13 @@ void OccupancyMap::for_each_occupied_statistics(const std::function<void(const N
 
 namespace {
 
-// Bit i of v (i < 21) to bit 3 i: one axis of a Morton code.
-std::uint64_t spread_every_third_bit(std::uint64_t v) noexcept {
-  v &= 0x1FFFFFU;
-  v = (v | v << 32U) & 0x1F00000000FFFFU;
-  v = (v | v << 16U) & 0x1F0000FF0000FFU;
-  v = (v | v << 8U) & 0x100F00F00F00F00FU;
-  v = (v | v << 4U) & 0x10C30C30C30C30C3U;
-  v = (v | v << 2U) & 0x1249249249249249U;
-  return v;
-}
-
-// Morton code, x the most significant bit of each level, of a key offset to be non-negative.
-std::uint64_t morton_code(const Eigen::Vector3i& offset_key) noexcept {
-  return spread_every_third_bit(static_cast<std::uint64_t>(offset_key.x())) << 2U |
-         spread_every_third_bit(static_cast<std::uint64_t>(offset_key.y())) << 1U |
-         spread_every_third_bit(static_cast<std::uint64_t>(offset_key.z()));
-}
-
 // A block's cells in Morton order: the cell at each Morton position within the block, and back.
 struct BlockMortonTables {
   std::array<std::uint16_t, map_internal::kBlockCells> cell_at{};
   std::array<std::uint16_t, map_internal::kBlockCells> position_of{};
   BlockMortonTables() noexcept {
     for (int cell = 0; cell < map_internal::kBlockCells; ++cell) {
-      const auto m = static_cast<std::uint16_t>(morton_code(map_internal::key_of(Eigen::Vector3i::Zero(), cell)));
+      const auto m = static_cast<std::uint16_t>(common::morton_code(map_internal::key_of(Eigen::Vector3i::Zero(), cell)) & (map_internal::kBlockCells - 1U));
       cell_at[m] = static_cast<std::uint16_t>(cell);
       position_of[static_cast<std::size_t>(cell)] = m;
     }
@@ -525,12 +508,11 @@ void OccupancyMap::append_occupied_statistics(std::vector<NodeStatistics>& out) 
   static const BlockMortonTables tables;
   const MapStorage& s = *storage_;
   out.reserve(out.size() + num_surfaces());
-  // 1. The blocks that hold occupied cells, by the Morton code of their coordinates (offset by
-  //    2^20 cells, beyond which no key lies: inserts stop at 2^19).
-  constexpr int kOffset = (1 << 20) >> map_internal::kBlockBits;
+  // 1. The blocks that hold occupied cells, by the Morton code of their coordinates (within 2^20:
+  //    inserts stop at 2^19 cells).
   std::vector<std::pair<std::uint64_t, const map_internal::Block*>> blocks;
   for (const auto& block : s.table.blocks) {
-    if (map_internal::any_bit(block->occupied)) blocks.emplace_back(morton_code(block->coord.array() + kOffset), block);
+    if (map_internal::any_bit(block->occupied)) blocks.emplace_back(common::morton_code(block->coord), block);
   }
   std::sort(blocks.begin(), blocks.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   // 2. Each block's cells in Morton order: block code, then cell code, is the keys' Morton order.

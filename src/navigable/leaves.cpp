@@ -19,8 +19,7 @@ namespace {
 // most 2^6 cells (NavigableSpaceConfig::leaf_levels <= 6).
 constexpr std::array<std::uint32_t, 64> kSpreadBits = [] {
   std::array<std::uint32_t, 64> spread{};
-  for (std::uint32_t v = 0; v < 64; ++v)
-    for (std::uint32_t b = 0; b < 6; ++b) spread[v] |= ((v >> b) & 1U) << (3U * b);
+  for (std::uint32_t v = 0; v < 64; ++v) spread[v] = static_cast<std::uint32_t>(common::spread_bits3(v));
   return spread;
 }();
 
