@@ -15,6 +15,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 
 #include "navigable/navigable_detail.hpp"
@@ -99,31 +100,44 @@ void sort_by_cell(const std::vector<Eigen::Vector3d>& input, double max_edge, Sc
   }
 }
 
-// Per point (in sorted order), its neighbours within max_edge, ascending (CSR). The 9 columns
-// around a cell are swept with one cursor each: they move forward only, as the cells do. A point
-// equal to one of a lower input index is a duplicate: no neighbours, nobody's neighbour.
+// Per point (in sorted order), its neighbours within max_edge, ascending (CSR). Each pair is found
+// once, from its first point, by sweeping the columns that follow it in cell order (its own
+// column past it, the next one in y, and the three next in x) with one forward-only cursor each;
+// both ends' lists get it, in one pass over the pairs in order of their first point, which keeps
+// every list ascending (a point's earlier neighbours come in before its later ones). A point equal
+// to one of a lower input index is a duplicate: no neighbours, nobody's neighbour.
 void find_neighbours(Scratch& s, double max_edge) {
   const auto n = static_cast<std::uint32_t>(s.points.size());
   const double max_sq = max_edge * max_edge;
-  std::array<std::uint32_t, 9> cursor{};
+  constexpr std::array<std::array<int, 2>, 5> kForwardColumns{{{0, 0}, {0, 1}, {1, -1}, {1, 0}, {1, 1}}};
+  std::array<std::uint32_t, 5> cursor{};
   s.duplicate.assign(n, 0);
-  s.begin.assign(n + 1, 0);
-  s.neighbours.clear();
+  s.pairs.clear();
   for (std::uint32_t m = 0; m < n; ++m) {
     const Eigen::Vector3i& c = s.cells[m];
-    for (int d = 0; d < 9; ++d) {
-      const Eigen::Vector3i low(c.x() + d / 3 - 1, c.y() + d % 3 - 1, c.z() - 1), high(low.x(), low.y(), c.z() + 1);
-      std::uint32_t& t = cursor[static_cast<std::size_t>(d)];
+    for (std::size_t d = 0; d < kForwardColumns.size(); ++d) {
+      const Eigen::Vector3i low(c.x() + kForwardColumns[d][0], c.y() + kForwardColumns[d][1], c.z() - 1), high(low.x(), low.y(), c.z() + 1);
+      std::uint32_t& t = cursor[d];
       while (t < n && cell_less(s.cells[t], low)) ++t;
-      for (std::uint32_t j = t; j < n && !cell_less(high, s.cells[j]); ++j) {
+      for (std::uint32_t j = std::max(t, m + 1); j < n && !cell_less(high, s.cells[j]); ++j) {
         const double dist = (s.points[j] - s.points[m]).squaredNorm();
-        if (j == m || dist > max_sq) continue;
-        if (dist == 0.0 && s.order[j].input < s.order[m].input) s.duplicate[m] = 1;
-        if (dist > 0.0) s.neighbours.push_back(j);
+        if (dist > max_sq) continue;
+        if (dist > 0.0) {
+          s.pairs.emplace_back(m, j);
+        } else {
+          s.duplicate[s.order[j].input < s.order[m].input ? m : j] = 1;
+        }
       }
     }
-    if (s.duplicate[m]) s.neighbours.resize(s.begin[m]);
-    s.begin[m + 1] = static_cast<std::uint32_t>(s.neighbours.size());
+  }
+  s.begin.assign(n + 1, 0);
+  for (const auto& [a, b] : s.pairs) ++s.begin[a + 1], ++s.begin[b + 1];
+  std::partial_sum(s.begin.begin(), s.begin.end(), s.begin.begin());
+  s.neighbours.resize(s.begin[n]);
+  s.fill.assign(s.begin.begin(), s.begin.end() - 1);
+  for (const auto& [a, b] : s.pairs) {
+    s.neighbours[s.fill[b]++] = a;
+    s.neighbours[s.fill[a]++] = b;
   }
 }
 
@@ -134,6 +148,7 @@ void drop_duplicates(Scratch& s) {
   for (std::uint32_t i = 0; i < n; ++i) {
     const std::uint32_t b = s.begin[i], e = s.begin[i + 1];
     s.begin[i] = static_cast<std::uint32_t>(out);
+    if (s.duplicate[i]) continue;  // its twin is the point: no neighbours
     for (std::uint32_t k = b; k < e; ++k)
       if (!s.duplicate[s.neighbours[k]]) s.neighbours[out++] = s.neighbours[k];
   }

@@ -71,6 +71,8 @@ struct MeshScratch {
   std::vector<char> duplicate;                      // equals a point of lower input index
   std::vector<std::uint32_t> begin;                 // CSR: neighbours of m are [begin[m], begin[m + 1])
   std::vector<std::uint32_t> neighbours;            // positions in that order, ascending
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // neighbour pairs (first < second), by first
+  std::vector<std::uint32_t> fill;                  // per point, the next free slot of its list
   std::array<std::vector<double>, 3> neighbour_xyz; // their coordinates, one array per axis
   std::vector<std::int32_t> group_parent;           // planar obstacle leaves: union-find over their projected cells
   std::vector<std::int32_t> group_slot;             // ... each root's group
