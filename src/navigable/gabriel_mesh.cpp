@@ -15,7 +15,6 @@
 #include <bit>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <string>
 
 #include "navigable/navigable_detail.hpp"
@@ -130,15 +129,7 @@ void find_neighbours(Scratch& s, double max_edge) {
       }
     }
   }
-  s.begin.assign(n + 1, 0);
-  for (const auto& [a, b] : s.pairs) ++s.begin[a + 1], ++s.begin[b + 1];
-  std::partial_sum(s.begin.begin(), s.begin.end(), s.begin.begin());
-  s.neighbours.resize(s.begin[n]);
-  s.fill.assign(s.begin.begin(), s.begin.end() - 1);
-  for (const auto& [a, b] : s.pairs) {
-    s.neighbours[s.fill[b]++] = a;
-    s.neighbours[s.fill[a]++] = b;
-  }
+  mirrored_lists(n, s.pairs, s.begin, s.neighbours, s.fill);
 }
 
 // Duplicates out of the neighbour lists: they lie on every ball through their twin, never inside.

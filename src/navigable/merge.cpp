@@ -69,7 +69,7 @@ struct Adjacency {
 // The touching pairs among the leaves in @p wanted, once per side: each pair is found from its
 // smaller leaf (or both, if equal). Each leaf's list holds its pairs in the order they are found.
 Adjacency adjacency(const Leaves& leaves, const LeafIndex& index, const std::vector<char>& wanted) {
-  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;  // (leaf, touching leaf), both ways
+  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;  // (leaf, touching leaf), once each
   std::vector<std::int32_t> touching;
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i) {
     if (!wanted[i]) continue;
@@ -79,17 +79,11 @@ Adjacency adjacency(const Leaves& leaves, const LeafIndex& index, const std::vec
       const bool same_level = leaves.leaves[static_cast<std::size_t>(j)].level == leaves.leaves[i].level;
       if (same_level && j < static_cast<std::int32_t>(i)) continue;  // found from j's side already
       pairs.emplace_back(static_cast<std::int32_t>(i), j);
-      pairs.emplace_back(j, static_cast<std::int32_t>(i));
     }
   }
-  // A counting sort by leaf keeps each list in the order found.
   Adjacency out;
-  out.begin.assign(leaves.leaves.size() + 1, 0);
-  for (const auto& [a, b] : pairs) ++out.begin[static_cast<std::size_t>(a) + 1];
-  std::partial_sum(out.begin.begin(), out.begin.end(), out.begin.begin());
-  out.list.resize(pairs.size());
-  std::vector<std::uint32_t> next(out.begin.begin(), out.begin.end() - 1);
-  for (const auto& [a, b] : pairs) out.list[next[static_cast<std::size_t>(a)]++] = b;
+  std::vector<std::uint32_t> next;
+  mirrored_lists(leaves.leaves.size(), pairs, out.begin, out.list, next);
   return out;
 }
 

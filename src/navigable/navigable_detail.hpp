@@ -6,6 +6,8 @@
 #include <bit>
 #include <cstdint>
 #include <unordered_map>
+#include <utility>
+#include <numeric>
 #include <vector>
 
 #include <Eigen/Core>
@@ -33,6 +35,23 @@ struct Leaves {
     return leaf.key.cast<double>() * edge(leaf.level);
   }
 };
+
+/// The lists of a symmetric relation from its pairs, each given once (a != b): b goes to a's list
+/// and a to b's, every list in the order of the pairs (CSR: i's list is list[begin[i], begin[i + 1])).
+/// @p next is scratch.
+template <typename Index>
+void mirrored_lists(std::size_t n, const std::vector<std::pair<Index, Index>>& pairs, std::vector<std::uint32_t>& begin,
+                    std::vector<Index>& list, std::vector<std::uint32_t>& next) {
+  begin.assign(n + 1, 0);
+  for (const auto& [a, b] : pairs) ++begin[static_cast<std::size_t>(a) + 1], ++begin[static_cast<std::size_t>(b) + 1];
+  std::partial_sum(begin.begin(), begin.end(), begin.begin());
+  list.resize(begin[n]);
+  next.assign(begin.begin(), begin.end() - 1);
+  for (const auto& [a, b] : pairs) {
+    list[next[static_cast<std::size_t>(a)]++] = b;
+    list[next[static_cast<std::size_t>(b)]++] = a;
+  }
+}
 
 /// The buffers build_leaves() fills on the way (kept between extractions).
 struct LeafScratch {

@@ -779,8 +779,7 @@ class Growth {
     for (const std::int32_t node : r.nodes) {
       if (attached(node)) continue;  // no say in the plane
       int members = 0;
-      neighbours_.for_each(static_cast<std::size_t>(node), stencils_.adjacent_d2,
-                           [&](std::int32_t j) { members += label_[static_cast<std::size_t>(j)] == region ? 1 : 0; });
+      for_each_adjacent(node, [&](std::int32_t j) { members += label_[static_cast<std::size_t>(j)] == region ? 1 : 0; });
       if (members >= 7) interior.add(nodes_[static_cast<std::size_t>(node)]);
     }
     const bool enough = interior.nodes >= 10 && 3 * interior.nodes >= static_cast<int>(r.nodes.size());
@@ -829,7 +828,7 @@ class Growth {
     double best_distance = 0.0;  // own distance - margin, once a foreign neighbour is met
     int best = -1;
     on_border = false;
-    neighbours_.for_each(static_cast<std::size_t>(node), stencils_.adjacent_d2, [&](std::int32_t j) {
+    for_each_adjacent(node, [&](std::int32_t j) {
       const int other = label_[static_cast<std::size_t>(j)];
       if (other < 0 || other == own || other == best) return;
       if (!on_border) best_distance = distance(own) - margin, on_border = true;
