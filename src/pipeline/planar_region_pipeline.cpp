@@ -8,6 +8,7 @@
 #include <numbers>
 #include <utility>
 
+#include "common/distinct_cells.hpp"
 #include "common/flat_table.hpp"
 #include "planemap/error.hpp"
 #include "planemap/plane_frame.hpp"
@@ -58,16 +59,11 @@ struct FlatNode {
 double alpha_for(const std::vector<FlatNode>& flat, const PlanarRegionConfig& config) {
   if (config.hull_alpha_spacing_factor <= 0.0 || flat.empty()) return config.hull.alpha_radius;
   const double cell = 4.0 * config.map.resolution;
-  std::vector<std::uint64_t> cells;
-  cells.reserve(flat.size());
+  common::DistinctCells cells;
   for (const FlatNode& node : flat) {
-    const Eigen::Vector2d& q = node.mean;
-    const auto a = static_cast<std::int64_t>(std::floor(q.x() / cell)) + (std::int64_t{1} << 31);
-    const auto b = static_cast<std::int64_t>(std::floor(q.y() / cell)) + (std::int64_t{1} << 31);
-    cells.push_back((static_cast<std::uint64_t>(a) << 32) | (static_cast<std::uint64_t>(b) & 0xFFFFFFFFU));
+    cells.add(static_cast<std::int64_t>(std::floor(node.mean.x() / cell)), static_cast<std::int64_t>(std::floor(node.mean.y() / cell)));
   }
-  std::sort(cells.begin(), cells.end());
-  const auto footprint_cells = static_cast<double>(std::unique(cells.begin(), cells.end()) - cells.begin());
+  const auto footprint_cells = static_cast<double>(cells.distinct());
   const double spacing = std::sqrt(footprint_cells * cell * cell / static_cast<double>(flat.size()));
   return std::max(config.hull.alpha_radius, config.hull_alpha_spacing_factor * spacing);
 }

@@ -15,6 +15,7 @@
 #include <utility>
 #include <string>
 
+#include "common/distinct_cells.hpp"
 #include "common/flat_table.hpp"
 #include "planemap/error.hpp"
 
@@ -757,17 +758,13 @@ class Growth {
     const Eigen::Vector3d& n = region.fit.normal;
     const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
     const double cell = std::max(2.0 * config_.resolution, 0.5 * region.line_spacing);
-    std::vector<std::uint64_t> cells;
-    cells.reserve(region.nodes.size());
+    common::DistinctCells& cells = footprint_cells_;
+    cells.clear();
     for (const std::int32_t node : region.nodes) {
-      const Eigen::Vector3d p = nodes_[static_cast<std::size_t>(node)].mean - region.fit.centroid;
-      const auto a = static_cast<std::int64_t>(std::floor(p.dot(u) / cell)) + (1 << 20);
-      const auto b = static_cast<std::int64_t>(std::floor(p.dot(v) / cell)) + (1 << 20);
-      cells.push_back((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b));
+      const Eigen::Vector3d p = hot_[static_cast<std::size_t>(node)].head<3>() - region.fit.centroid;
+      cells.add(static_cast<std::int64_t>(std::floor(p.dot(u) / cell)), static_cast<std::int64_t>(std::floor(p.dot(v) / cell)));
     }
-    std::sort(cells.begin(), cells.end());
-    const auto distinct = std::unique(cells.begin(), cells.end()) - cells.begin();
-    return static_cast<double>(distinct) * cell * cell;
+    return static_cast<double>(cells.distinct()) * cell * cell;
   }
 
   /// The region's plane from its interior nodes (those with at least 7 of their 26 neighbours in the
@@ -867,6 +864,14 @@ class Growth {
     moved_from_.clear();
   }
 
+  /// Puts every region's node list in ascending order: one pass over the labels (each node is in
+  /// at most one region), instead of a sort per region.
+  void sort_region_nodes() {
+    for (WorkingRegion& region : regions) region.nodes.clear();
+    for (std::size_t node = 0; node < label_.size(); ++node)
+      if (label_[node] >= 0) regions[static_cast<std::size_t>(label_[node])].nodes.push_back(static_cast<std::int32_t>(node));
+  }
+
   void relabel(int from, int to) {
     regions[static_cast<std::size_t>(to)].merged = true;
     for (const std::int32_t node : regions[static_cast<std::size_t>(from)].nodes) {
@@ -894,6 +899,7 @@ class Growth {
   std::vector<std::pair<int, int>> contacts_;
   std::vector<char> attached_;  // per node, joined by attach_line_nodes (empty until one is)
   std::vector<char> moved_from_;  // per region, gave or took a node since the last finish_moves (empty: none)
+  mutable common::DistinctCells footprint_cells_;  // footprint_area()'s buffers
 };
 
 // The paper's incremental update: nodes of an existing region that still pass its additive rule
@@ -936,6 +942,7 @@ void grow_from_seeds(Growth& growth, std::size_t num_nodes) {
 // a strip grown along a barrel's mantle passes the additive rule node by node (each step turns a few
 // degrees) and stays thin, but bends as a whole.
 void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
+  growth.sort_region_nodes();  // from here on the regions' nodes are read in memory order
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
     if (region.nodes.empty()) continue;
@@ -944,6 +951,7 @@ void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
       continue;
     }
     region.fit = growth.interior_fit(r);
+    region.merged = false;  // the fit is fresh: later steps refit only if they change the region
     const double ellipse_area = kPi * 2.0 * region.fit.std_devs[0] * 2.0 * region.fit.std_devs[1];
     const double coverage = ellipse_area > 0.0 ? growth.footprint_area(region) / ellipse_area : 0.0;
     // A surface is mostly cells with enough points to fix a plane; clutter is mostly stray points.
@@ -988,6 +996,22 @@ class GridCells {
   common::FlatTable<std::int32_t> first_of_cell_;  // cell -> its first entry
 };
 
+// Appends (cell, owner) for each cell of a grid of @p cell_size that the means of @p nodes fall in,
+// once: owners list their nodes one after another, so a cell last listed by this owner is skipped.
+void list_cells(const Growth& growth, const std::vector<std::int32_t>& nodes, int owner, double cell_size,
+                common::FlatTable<int>& last_listed, std::vector<std::pair<std::uint64_t, int>>& entries) {
+  std::uint64_t previous = ~std::uint64_t{0};
+  for (const std::int32_t node : nodes) {
+    const std::uint64_t cell = pack_key((growth.mean(node) / cell_size).array().floor().cast<int>().matrix());
+    if (cell == previous) continue;  // successive nodes mostly share a cell
+    previous = cell;
+    const auto [listed, inserted] = last_listed.try_emplace(cell, owner);
+    if (!inserted && *listed == owner) continue;
+    *listed = owner;
+    entries.emplace_back(cell, owner);
+  }
+}
+
 struct JoinCandidates {
   std::vector<int> regions;
   std::vector<PlaneFit> fits;
@@ -1004,16 +1028,7 @@ JoinCandidates join_candidates(const Growth& growth, double cell_size) {
     const int index = static_cast<int>(out.regions.size());
     out.regions.push_back(r);
     out.fits.push_back(fit_plane(region.sums));
-    std::uint64_t previous = ~std::uint64_t{0};
-    for (const std::int32_t node : region.nodes) {
-      const std::uint64_t cell = pack_key((growth.mean(node) / cell_size).array().floor().cast<int>().matrix());
-      if (cell == previous) continue;  // successive nodes mostly share a cell
-      previous = cell;
-      const auto [listed, inserted] = last_listed.try_emplace(cell, index);
-      if (!inserted && *listed == index) continue;
-      *listed = index;
-      entries.emplace_back(cell, index);
-    }
+    list_cells(growth, region.nodes, index, cell_size, last_listed, entries);
   }
   out.cells.emplace(std::move(entries));
   return out;
@@ -1083,13 +1098,14 @@ void attach_line_nodes(Growth& growth, const RegionGrowingConfig& config) {
   if (cell_size <= 0.0) return;
   const auto cell_of = [&](std::int32_t node) { return (growth.mean(node) / cell_size).array().floor().cast<int>().matrix().eval(); };
   std::vector<std::pair<std::uint64_t, int>> entries;  // (cell, region)
+  common::FlatTable<int> last_listed;
   std::vector<Plane> planes(growth.regions.size(), Plane{Eigen::Vector3d::UnitZ(), 0.0});
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
     if (region.nodes.empty()) continue;
     const PlaneFit fit = fit_plane(region.sums);
     planes[static_cast<std::size_t>(r)] = {fit.normal, fit.offset};
-    for (const std::int32_t node : region.nodes) entries.emplace_back(pack_key(cell_of(node)), r);
+    list_cells(growth, region.nodes, r, cell_size, last_listed, entries);
   }
   const GridCells cells(std::move(entries));
   const auto num_nodes = static_cast<std::int32_t>(growth.labels().size());
@@ -1251,6 +1267,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
   // Survivors keep their ids; new regions are numbered in the order they were seeded.
   regions_.clear();
   region_keys_.clear();
+  growth.sort_region_nodes();
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     WorkingRegion& working = growth.regions[static_cast<std::size_t>(r)];
     if (working.nodes.empty()) continue;
@@ -1264,7 +1281,6 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
     region.std_devs = fit.std_devs;
     region.num_points = static_cast<std::int64_t>(std::llround(working.sums.count));
     region.nodes = std::move(working.nodes);
-    std::sort(region.nodes.begin(), region.nodes.end());
     regions_.push_back(std::move(region));
   }
   std::sort(regions_.begin(), regions_.end(), [](const GrownRegion& a, const GrownRegion& b) { return a.id < b.id; });
