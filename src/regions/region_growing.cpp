@@ -59,6 +59,10 @@ KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys) {
   KeyGroups out;
   out.group_of.resize(item_keys.size());
   for (std::size_t i = 0; i < item_keys.size(); ++i) {
+    if (i > 0 && item_keys[i] == item_keys[i - 1]) {  // runs are common (nodes come block by block): no lookup
+      out.group_of[i] = out.group_of[i - 1];
+      continue;
+    }
     out.group_of[i] = out.numbering.insert(pack_key(item_keys[i]));
     if (static_cast<std::size_t>(out.group_of[i]) == out.keys.size()) out.keys.push_back(item_keys[i]);
   }
