@@ -16,6 +16,7 @@ function(planemap_add_test_suite layer)
   add_executable(planemap_${layer}_tests ${sources})
   target_link_libraries(planemap_${layer}_tests PRIVATE planemap::${layer} planemap_test_support
                         GTest::gtest_main GTest::gmock ${ARGN})
+  target_include_directories(planemap_${layer}_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)  # white-box tests of internal headers
   planemap_set_warnings(planemap_${layer}_tests)
   gtest_discover_tests(planemap_${layer}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${layer})
 endfunction()

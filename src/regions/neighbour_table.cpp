@@ -1,0 +1,238 @@
+#include "regions/neighbour_table.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <numeric>
+
+namespace planemap::regions_detail {
+namespace {
+
+using common::pack_key;
+
+// 16^3 blocks: fewer keys lie in an apron than with 8^3 (425 -> 377 M instructions for the two
+// tables of two head-LIDAR updates); 32^3 took fewer still but a 187 KB window, and was no faster.
+constexpr int kBlockBits = 4;
+constexpr int kBlock = 1 << kBlockBits;
+
+Eigen::Vector3i block_key(const Eigen::Vector3i& key) { return {key.x() >> kBlockBits, key.y() >> kBlockBits, key.z() >> kBlockBits}; }
+
+// The stencil as rows along x: per (dz, dy), the offsets dx in [-half, half], the centre excluded.
+struct Row {
+  int dy, dz, half;
+  std::uint32_t bits;  // the row's 2 half + 1 cells, less the centre on the centre row
+  int d2_yz;
+  int row_offset;  // dy + side dz: the row's index in the window less the centre's
+};
+struct Stencil {
+  std::vector<Row> rows;
+  int reach = 0, side = 0, max_d2 = 0;  // side: of the window, <= 36 (radius <= 10 cells): a row fits 64 bits
+  std::size_t size = 0;                 // offsets
+};
+Stencil make_stencil(double radius) {
+  Stencil stencil;
+  stencil.reach = static_cast<int>(std::floor(radius + 1e-9));
+  stencil.side = kBlock + 2 * stencil.reach;
+  for (const auto& offset : neighbour_offsets(radius, 1.0)) {
+    stencil.max_d2 = std::max(stencil.max_d2, offset.squaredNorm());
+    auto& rows = stencil.rows;
+    if (rows.empty() || rows.back().dy != offset.y() || rows.back().dz != offset.z()) rows.push_back({offset.y(), offset.z(), 0, 0, 0, 0});
+    rows.back().half = std::max(rows.back().half, std::abs(offset.x()));
+  }
+  for (Row& r : stencil.rows) {
+    r.bits = (std::uint32_t{2} << (2 * r.half)) - 1U;
+    if (r.dy == 0 && r.dz == 0) r.bits &= ~(std::uint32_t{1} << r.half);  // the node itself
+    r.d2_yz = r.dy * r.dy + r.dz * r.dz;
+    r.row_offset = r.dy + stencil.side * r.dz;
+    stencil.size += static_cast<std::size_t>(std::popcount(r.bits));
+  }
+  return stencil;
+}
+
+// Keys grouped by block, and the keys in that order: the window fill reads them in sequence.
+struct BlockOrder {
+  KeyGroups groups;
+  std::vector<Eigen::Vector3i> sorted_keys;
+};
+BlockOrder group_by_block(const std::vector<Eigen::Vector3i>& keys) {
+  std::vector<Eigen::Vector3i> blocks(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) blocks[i] = block_key(keys[i]);
+  BlockOrder out{group_by_key(blocks), std::vector<Eigen::Vector3i>(keys.size())};
+  for (std::size_t k = 0; k < keys.size(); ++k) out.sorted_keys[k] = keys[static_cast<std::size_t>(out.groups.order[k])];
+  return out;
+}
+
+// Block number by block coordinates: a dense grid over the blocks' bounding box (padded by the
+// apron) when that is at most 64 cells per block (and 32 MB), one load per lookup; else the hash numbering.
+class BlockLookup {
+ public:
+  BlockLookup(const std::vector<Eigen::Vector3i>& blocks, const KeyNumbering& numbering, int pad) : numbering_(numbering) {
+    if (blocks.empty()) return;
+    low_ = blocks.front(), size_ = blocks.front();
+    for (const auto& b : blocks) low_ = low_.cwiseMin(b), size_ = size_.cwiseMax(b);
+    low_.array() -= pad;
+    size_ = size_ - low_ + Eigen::Vector3i::Constant(pad + 1);
+    const double cells = static_cast<double>(size_.x()) * size_.y() * size_.z();
+    if (cells > 64.0 * static_cast<double>(blocks.size()) + 65536.0 || cells > 8.0e6) return;
+    grid_.assign(static_cast<std::size_t>(cells), -1);
+    for (std::size_t b = 0; b < blocks.size(); ++b) grid_[index(blocks[b])] = static_cast<std::int32_t>(b);
+  }
+  /// Block number at @p block, -1 for none; @p block within the padded box when the grid is dense.
+  [[nodiscard]] std::int32_t find(const Eigen::Vector3i& block) const {
+    return grid_.empty() ? numbering_.find(pack_key(block)) : grid_[index(block)];
+  }
+
+ private:
+  [[nodiscard]] std::size_t index(const Eigen::Vector3i& block) const {
+    const Eigen::Vector3i d = block - low_;
+    return static_cast<std::size_t>(d.x()) + static_cast<std::size_t>(size_.x()) * (static_cast<std::size_t>(d.y()) + static_cast<std::size_t>(size_.y()) * static_cast<std::size_t>(d.z()));
+  }
+  const KeyNumbering& numbering_;
+  Eigen::Vector3i low_ = Eigen::Vector3i::Zero(), size_ = Eigen::Vector3i::Zero();
+  std::vector<std::int32_t> grid_;
+};
+
+// Per block, the keys its window holds: its own and those in the apron of the stencil's reach
+// ((1 + 4/16)^3 ~ 2 windows per key on average at a reach of 2; 8^3 blocks gave 3.4), listed by a count and a fill.
+struct WindowMembers {
+  std::vector<std::uint32_t> begin;  // per block, its first entry in members
+  std::vector<std::int32_t> members;  // positions in BlockOrder::sorted_keys
+};
+WindowMembers window_members(const BlockOrder& order, const BlockLookup& lookup, int reach) {
+  const KeyGroups& blocks = order.groups;
+  const std::size_t num_blocks = blocks.keys.size();
+  // Key k (sorted order) lies in block b; the windows it is in are those of the blocks its
+  // reach touches: its own alone for a key deep enough inside (no lookup), else a few more.
+  const auto for_each_window = [&](std::size_t b, std::size_t k, auto&& f) {
+    const Eigen::Vector3i& key = order.sorted_keys[k];
+    const Eigen::Vector3i lo((key.x() - reach) >> kBlockBits, (key.y() - reach) >> kBlockBits, (key.z() - reach) >> kBlockBits);
+    const Eigen::Vector3i hi((key.x() + reach) >> kBlockBits, (key.y() + reach) >> kBlockBits, (key.z() + reach) >> kBlockBits);
+    if (lo == hi) {
+      f(b);
+      return;
+    }
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x)
+          if (const std::int32_t w = lookup.find(Eigen::Vector3i(x, y, z)); w >= 0) f(static_cast<std::size_t>(w));
+  };
+  const auto for_each_key = [&](auto&& f) {
+    for (std::size_t b = 0; b < num_blocks; ++b)
+      for (auto k = static_cast<std::size_t>(blocks.first[b]); k < static_cast<std::size_t>(blocks.first[b + 1]); ++k) f(b, k);
+  };
+  WindowMembers out;
+  out.begin.assign(num_blocks + 1, 0);
+  for_each_key([&](std::size_t b, std::size_t k) { for_each_window(b, k, [&](std::size_t w) { ++out.begin[w + 1]; }); });
+  std::partial_sum(out.begin.begin(), out.begin.end(), out.begin.begin());
+  out.members.resize(out.begin.back());
+  std::vector<std::uint32_t> fill(out.begin.begin(), out.begin.end() - 1);
+  for_each_key([&](std::size_t b, std::size_t k) {
+    for_each_window(b, k, [&](std::size_t w) { out.members[fill[w]++] = static_cast<std::int32_t>(k); });
+  });
+  return out;
+}
+
+// A block's window: node ids by cell, and per row (y, z) a bit mask of its occupied cells, which
+// alone says what is current (stale ids of earlier blocks stay, masked out).
+struct Window {
+  int side;
+  std::vector<std::int32_t> ids;
+  std::vector<std::uint64_t> row_mask;
+  explicit Window(int s)
+      : side(s), ids(static_cast<std::size_t>(s) * s * s, -1), row_mask(static_cast<std::size_t>(s) * s, 0) {}
+  void set(const Eigen::Vector3i& local, std::int32_t id) {
+    const int row = local.y() + side * local.z();
+    ids[static_cast<std::size_t>(local.x() + side * row)] = id;
+    row_mask[static_cast<std::size_t>(row)] |= std::uint64_t{1} << local.x();
+  }
+  void clear(const Eigen::Vector3i& local) { row_mask[static_cast<std::size_t>(local.y() + side * local.z())] = 0; }
+};
+
+}  // namespace
+
+KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys) {
+  KeyGroups out;
+  out.group_of.resize(item_keys.size());
+  for (std::size_t i = 0; i < item_keys.size(); ++i) {
+    if (i > 0 && item_keys[i] == item_keys[i - 1]) {  // runs are common (nodes come block by block): no lookup
+      out.group_of[i] = out.group_of[i - 1];
+      continue;
+    }
+    out.group_of[i] = out.numbering.insert(pack_key(item_keys[i]));
+    if (static_cast<std::size_t>(out.group_of[i]) == out.keys.size()) out.keys.push_back(item_keys[i]);
+  }
+  out.first.assign(out.keys.size() + 1, 0);
+  for (const std::int32_t g : out.group_of) ++out.first[static_cast<std::size_t>(g) + 1];
+  std::partial_sum(out.first.begin(), out.first.end(), out.first.begin());
+  std::vector<std::int32_t> next(out.first.begin(), out.first.end() - 1);
+  out.order.resize(item_keys.size());
+  for (std::size_t i = 0; i < item_keys.size(); ++i)
+    out.order[static_cast<std::size_t>(next[static_cast<std::size_t>(out.group_of[i])]++)] = static_cast<std::int32_t>(i);
+  return out;
+}
+
+std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution) {
+  const int reach = static_cast<int>(std::floor(radius / resolution + 1e-9));
+  std::vector<Eigen::Vector3i> offsets;
+  for (int dz = -reach; dz <= reach; ++dz)
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx) {
+        if ((dx || dy || dz) && std::sqrt(dx * dx + dy * dy + dz * dz) * resolution <= radius + 1e-9) offsets.emplace_back(dx, dy, dz);
+      }
+  return offsets;
+}
+
+NeighbourTable::NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double radius) : begin_(keys.size(), 0), count_(keys.size(), 0) {
+  const Stencil stencil = make_stencil(radius);
+  max_d2_ = stencil.max_d2;
+  const BlockOrder order = group_by_block(keys);
+  const BlockLookup lookup(order.groups.keys, order.groups.numbering, (stencil.reach + kBlock - 1) / kBlock);
+  const WindowMembers windows = window_members(order, lookup, stencil.reach);
+  Window window(stencil.side);
+  neighbour_.reserve(keys.size() * 16);
+  d2_.reserve(keys.size() * 16);
+  std::vector<std::int32_t> scratch_id(stencil.size);  // one key's list while it is read
+  std::vector<std::uint16_t> scratch_d2(stencil.size);
+  // Key i's list, read row by row from the window's masks: only the occupied cells. Written to the
+  // scratch list through plain pointers and appended once: a push_back per neighbour would reload
+  // the window's fields after every store (they might alias).
+  const auto append = [&](std::size_t i, const Eigen::Vector3i& local) {
+    const int side = window.side, x = local.x(), base = local.y() + side * local.z();
+    const std::uint64_t* masks = window.row_mask.data();
+    const std::int32_t* ids = window.ids.data();
+    std::int32_t* out_id = scratch_id.data();
+    std::uint16_t* out_d2 = scratch_d2.data();
+    for (const Row& r : stencil.rows) {
+      const int row = base + r.row_offset;
+      auto bits = static_cast<std::uint32_t>((masks[static_cast<std::size_t>(row)] >> (x - r.half)) & r.bits);
+      if (bits == 0U) continue;
+      const std::int32_t* line = ids + side * row + x - r.half;
+      for (; bits != 0U; bits &= bits - 1U) {
+        const int at = std::countr_zero(bits);
+        *out_id++ = line[at];
+        *out_d2++ = static_cast<std::uint16_t>((at - r.half) * (at - r.half) + r.d2_yz);
+      }
+    }
+    const auto n = static_cast<std::size_t>(out_id - scratch_id.data());
+    begin_[i] = static_cast<std::uint32_t>(neighbour_.size());
+    count_[i] = static_cast<std::uint32_t>(n);
+    neighbour_.insert(neighbour_.end(), scratch_id.data(), scratch_id.data() + n);
+    d2_.insert(d2_.end(), scratch_d2.data(), scratch_d2.data() + n);
+  };
+  const KeyGroups& blocks = order.groups;
+  for (std::size_t b = 0; b < blocks.keys.size(); ++b) {
+    // The window: every key of this block and of the blocks around it that lies within reach.
+    const Eigen::Vector3i origin = blocks.keys[b] * kBlock - Eigen::Vector3i::Constant(stencil.reach);
+    for (std::uint32_t m = windows.begin[b]; m < windows.begin[b + 1]; ++m) {
+      const auto k = static_cast<std::size_t>(windows.members[m]);
+      window.set(order.sorted_keys[k] - origin, blocks.order[k]);
+    }
+    for (std::int32_t k = blocks.first[b]; k < blocks.first[b + 1]; ++k) {
+      append(static_cast<std::size_t>(blocks.order[static_cast<std::size_t>(k)]), order.sorted_keys[static_cast<std::size_t>(k)] - origin);
+    }
+    for (std::uint32_t m = windows.begin[b]; m < windows.begin[b + 1]; ++m)
+      window.clear(order.sorted_keys[static_cast<std::size_t>(windows.members[m])] - origin);
+  }
+}
+
+}  // namespace planemap::regions_detail

@@ -1,0 +1,88 @@
+#pragma once
+// Region growing's cell indices: distinct integer keys numbered and grouped, the stencil of a radius,
+// and every key's neighbours within it (the node index and the coarse-cell index are both built so).
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/flat_table.hpp"
+
+namespace planemap::regions_detail {
+
+/// Numbers distinct packed keys 0, 1, 2, ... in the order they are first inserted (one probe per
+/// key, where sorting the keys to find the distinct ones cost more than the searches it served).
+class KeyNumbering {
+ public:
+  [[nodiscard]] std::int32_t find(std::uint64_t packed) const {
+    const std::int32_t* number = table_.find(packed);
+    return number == nullptr ? -1 : *number;
+  }
+  std::int32_t insert(std::uint64_t packed) {
+    const auto [number, inserted] = table_.try_emplace(packed, static_cast<std::int32_t>(size_));
+    if (inserted) ++size_;
+    return *number;
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return size_; }
+
+ private:
+  common::FlatTable<std::int32_t> table_;
+  std::size_t size_ = 0;
+};
+
+/// Items grouped by a key: the groups numbered in the order items first reach them, then the items
+/// sorted by group with a counting sort (stable: by item index within a group).
+struct KeyGroups {
+  KeyNumbering numbering;
+  std::vector<Eigen::Vector3i> keys;  ///< per group, its key
+  std::vector<std::int32_t> group_of;  ///< per item, its group
+  std::vector<std::int32_t> first;     ///< per group, its first position in order (one past the last group too)
+  std::vector<std::int32_t> order;     ///< item indices, group by group
+};
+[[nodiscard]] KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys);
+
+/// All cell offsets (not the centre) whose centres lie within @p radius of the centre's, x fastest,
+/// then y, then z: a radius search visits only these, never the whole map (the paper prunes octants;
+/// a hashed grid needs no pruning at all).
+[[nodiscard]] std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution);
+
+/// Every key's neighbours within a radius, found once and listed with their squared offsets in
+/// cells: a later pass filters a key's short list instead of probing each stencil cell in a hash
+/// table. The lists are found block by block: the keys of a 16^3 block and of the blocks around it
+/// within the stencil's reach are written into a dense window (the block and its apron) with an
+/// occupancy bit mask per window row, and each key of the block reads its stencil row by row from
+/// the masks, touching only the occupied cells (a head-LIDAR map node has ~14 of the 80 cells of a
+/// 2.5-cell stencil).
+class NeighbourTable {
+ public:
+  /// Neighbours within @p radius [cells] of each of @p keys (distinct); indices are positions in @p keys.
+  /// @note @p radius at most 10 cells (the window's rows are 64-bit masks).
+  NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double radius);
+
+  /// Calls @p visit(index) for each neighbour of @p key whose squared offset is at most
+  /// @p max_d2 cells^2, in the stencil's offset order (x fastest, then y, then z).
+  template <class Visit>
+  void for_each(std::size_t key, int max_d2, Visit&& visit) const {
+    const std::uint32_t end = begin_[key] + count_[key];
+    if (max_d2 >= max_d2_) {  // the whole list
+      for (std::uint32_t k = begin_[key]; k < end; ++k) visit(neighbour_[k]);
+      return;
+    }
+    for (std::uint32_t k = begin_[key]; k < end; ++k)
+      if (d2_[k] <= max_d2) visit(neighbour_[k]);
+  }
+  /// Calls @p visit(index, squared offset) for every neighbour of @p key, in the same order.
+  template <class Visit>
+  void for_each_with_offset(std::size_t key, Visit&& visit) const {
+    for (std::uint32_t k = begin_[key]; k < begin_[key] + count_[key]; ++k) visit(neighbour_[k], static_cast<int>(d2_[k]));
+  }
+
+ private:
+  std::vector<std::uint32_t> begin_, count_;  // per key, its span of neighbour_ / d2_
+  std::vector<std::int32_t> neighbour_;
+  std::vector<std::uint16_t> d2_;
+  int max_d2_ = 0;  // of the stencil
+};
+
+}  // namespace planemap::regions_detail
