@@ -55,14 +55,6 @@ inline int count_bits(const Mask& mask) noexcept {
   return n;
 }
 
-/// Number of set bits below @p cell: the cell's slot in a list kept in cell order.
-inline int rank_of(const Mask& mask, int cell) noexcept {
-  int rank = 0;
-  const int word = cell >> 6;
-  for (int w = 0; w < word; ++w) rank += popcount64(mask[static_cast<std::size_t>(w)]);
-  return rank + popcount64(mask[static_cast<std::size_t>(word)] & ((std::uint64_t{1} << (cell & 63)) - 1U));
-}
-
 /// Calls f(cell index) for every set bit, ascending.
 template <typename F>
 void for_each_bit(const Mask& mask, F&& f) {
@@ -190,22 +182,32 @@ struct Block {
   Mask scan_near{};
   bool in_scan = false;
   // surface records of the cells holding points: has_surface marks them, surface_ids lists their
-  // record indices in cell order (slot = rank_of(has_surface, cell)); 4 bytes per record, not 4 per cell
+  // record indices in cell order (slot = the cell's rank in has_surface); 4 bytes per record, not 4
+  // per cell. surface_rank_base[w] counts the set bits of the words before w, so that a lookup (one
+  // per inserted point) takes one software bit count instead of up to eight.
   Mask has_surface{};
+  std::array<std::uint16_t, kMaskWords> surface_rank_base{};
   std::vector<std::uint32_t> surface_ids;
 
+  [[nodiscard]] int surface_slot(int cell) const noexcept {
+    const int word = cell >> 6;
+    return surface_rank_base[static_cast<std::size_t>(word)] +
+           popcount64(has_surface[static_cast<std::size_t>(word)] & ((std::uint64_t{1} << (cell & 63)) - 1U));
+  }
   [[nodiscard]] std::uint32_t surface_id(int cell) const noexcept {
     if (!test_bit(has_surface, cell)) return kNone;
-    return surface_ids[static_cast<std::size_t>(rank_of(has_surface, cell))];
+    return surface_ids[static_cast<std::size_t>(surface_slot(cell))];
   }
   void add_surface_id(int cell, std::uint32_t id) {
     if (surface_ids.empty()) surface_ids.reserve(16);  // one allocation for a typical surface block
-    surface_ids.insert(surface_ids.begin() + rank_of(has_surface, cell), id);
+    surface_ids.insert(surface_ids.begin() + surface_slot(cell), id);
     set_bit(has_surface, cell);
+    for (int w = (cell >> 6) + 1; w < kMaskWords; ++w) ++surface_rank_base[static_cast<std::size_t>(w)];
   }
   void remove_surface_id(int cell) {
-    surface_ids.erase(surface_ids.begin() + rank_of(has_surface, cell));
+    surface_ids.erase(surface_ids.begin() + surface_slot(cell));
     clear_bit(has_surface, cell);
+    for (int w = (cell >> 6) + 1; w < kMaskWords; ++w) --surface_rank_base[static_cast<std::size_t>(w)];
   }
 };
 
