@@ -1,9 +1,14 @@
+// The construction of regions_detail::NeighbourTable (the window fill, block by block) and the key
+// grouping it is built from.
 #include "regions/neighbour_table.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <numeric>
+#include <string>
+
+#include "planemap/error.hpp"
 
 namespace planemap::regions_detail {
 namespace {
@@ -183,6 +188,9 @@ std::vector<Eigen::Vector3i> neighbour_offsets(double radius, double resolution)
 }
 
 NeighbourTable::NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double radius) : begin_(keys.size(), 0), count_(keys.size(), 0) {
+  if (!(radius >= 0.0 && radius <= 10.0)) {
+    throw InvalidArgument("neighbour table: radius must be in [0, 10] cells, got " + std::to_string(radius));
+  }
   const Stencil stencil = make_stencil(radius);
   max_d2_ = stencil.max_d2;
   const BlockOrder order = group_by_block(keys);

@@ -58,6 +58,7 @@ class NeighbourTable {
  public:
   /// Neighbours within @p radius [cells] of each of @p keys (distinct); indices are positions in @p keys.
   /// @note @p radius at most 10 cells (the window's rows are 64-bit masks).
+  /// @throws InvalidArgument for a radius outside [0, 10] or NaN.
   NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double radius);
 
   /// Calls @p visit(index) for each neighbour of @p key whose squared offset is at most

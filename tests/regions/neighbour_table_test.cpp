@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
 #include <tuple>
 #include <vector>
 
+#include "planemap/error.hpp"
 #include "regions/neighbour_table.hpp"
 
 namespace planemap {
@@ -84,6 +86,13 @@ TEST(NeighbourTable, KeysOnBlockEdgesAndFarApart) {
   int around_far = 0;
   table.for_each(keys.size() - 1, 100, [&](std::int32_t j) { around_far += j == static_cast<std::int32_t>(keys.size()) - 2 ? 1 : 0; });
   EXPECT_EQ(around_far, 1);
+}
+
+TEST(NeighbourTable, ARadiusBeyondTheWindowIsRejected) {
+  const std::vector<Eigen::Vector3i> keys{Eigen::Vector3i(0, 0, 0), Eigen::Vector3i(1, 0, 0)};
+  EXPECT_THROW(NeighbourTable(keys, 10.5), InvalidArgument);
+  EXPECT_THROW(NeighbourTable(keys, -1.0), InvalidArgument);
+  EXPECT_THROW(NeighbourTable(keys, std::numeric_limits<double>::quiet_NaN()), InvalidArgument);
 }
 
 TEST(NeighbourTable, NoKeysAndOneKey) {
