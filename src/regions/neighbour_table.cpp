@@ -122,22 +122,20 @@ WindowMembers window_members(const BlockOrder& order, const BlockLookup& lookup,
         for (int x = lo.x(); x <= hi.x(); ++x)
           if (const std::int32_t w = lookup.find(Eigen::Vector3i(x, y, z)); w >= 0) f(static_cast<std::size_t>(w));
   };
-  const auto for_each_key = [&](auto&& f) {
-    for (std::size_t b = 0; b < num_blocks; ++b)
-      for (auto k = static_cast<std::size_t>(blocks.first[b]); k < static_cast<std::size_t>(blocks.first[b + 1]); ++k) f(b, k);
-  };
   // The (window, key) pairs in key order, found once, then a counting sort by window (stable: each
   // window's keys stay in key order).
   std::vector<std::pair<std::uint32_t, std::int32_t>> pairs;
   pairs.reserve(order.sorted_keys.size() * 2);
   WindowMembers out;
   out.begin.assign(num_blocks + 1, 0);
-  for_each_key([&](std::size_t b, std::size_t k) {
-    for_each_window(b, k, [&](std::size_t w) {
-      pairs.emplace_back(static_cast<std::uint32_t>(w), static_cast<std::int32_t>(k));
-      ++out.begin[w + 1];
-    });
-  });
+  for (std::size_t b = 0; b < num_blocks; ++b) {
+    for (auto k = static_cast<std::size_t>(blocks.first[b]); k < static_cast<std::size_t>(blocks.first[b + 1]); ++k) {
+      for_each_window(b, k, [&](std::size_t w) {
+        pairs.emplace_back(static_cast<std::uint32_t>(w), static_cast<std::int32_t>(k));
+        ++out.begin[w + 1];
+      });
+    }
+  }
   std::partial_sum(out.begin.begin(), out.begin.end(), out.begin.begin());
   out.members.resize(out.begin.back());
   std::vector<std::uint32_t> fill(out.begin.begin(), out.begin.end() - 1);

@@ -721,13 +721,18 @@ class GridCells {
   common::FlatTable<std::int32_t> first_of_cell_;  // cell -> its first entry
 };
 
+// The cell of a grid of @p cell_size [m] that @p node's mean falls in.
+Eigen::Vector3i grid_cell(const Growth& growth, std::int32_t node, double cell_size) {
+  return (growth.mean(node) / cell_size).array().floor().cast<int>().matrix();
+}
+
 // Appends (cell, owner) for each cell of a grid of @p cell_size that the means of @p nodes fall in,
 // once: owners list their nodes one after another, so a cell last listed by this owner is skipped.
 void list_cells(const Growth& growth, const std::vector<std::int32_t>& nodes, int owner, double cell_size,
                 common::FlatTable<int>& last_listed, std::vector<std::pair<std::uint64_t, int>>& entries) {
   std::uint64_t previous = ~std::uint64_t{0};
   for (const std::int32_t node : nodes) {
-    const std::uint64_t cell = pack_key((growth.mean(node) / cell_size).array().floor().cast<int>().matrix());
+    const std::uint64_t cell = pack_key(grid_cell(growth, node, cell_size));
     if (cell == previous) continue;  // successive nodes mostly share a cell
     previous = cell;
     const auto [listed, inserted] = last_listed.try_emplace(cell, owner);
@@ -821,7 +826,6 @@ void attach_line_nodes(Growth& growth, const RegionGrowingConfig& config) {
   constexpr int kMinNeighboursOnPlane = 2;
   const double cell_size = config.line_node_attach_distance;
   if (cell_size <= 0.0) return;
-  const auto cell_of = [&](std::int32_t node) { return (growth.mean(node) / cell_size).array().floor().cast<int>().matrix().eval(); };
   std::vector<std::pair<std::uint64_t, int>> entries;  // (cell, region)
   common::FlatTable<int> last_listed;
   std::vector<Plane> planes(growth.regions.size(), Plane{Eigen::Vector3d::UnitZ(), 0.0});
@@ -838,7 +842,7 @@ void attach_line_nodes(Growth& growth, const RegionGrowingConfig& config) {
     if (!growth.free(node) || growth.reliable(node) || !growth.has_points(node)) continue;
     int best = -1;
     double best_distance = config.max_plane_distance;
-    cells.for_each_around(cell_of(node), [&](int r) {
+    cells.for_each_around(grid_cell(growth, node, cell_size), [&](int r) {
       const Plane& plane = planes[static_cast<std::size_t>(r)];
       const double distance = std::abs(plane.normal.dot(growth.mean(node)) - plane.offset);
       if (distance <= best_distance) best_distance = distance, best = r;
