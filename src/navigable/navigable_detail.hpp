@@ -80,6 +80,7 @@ struct Candidate {
 /// The buffers of gabriel_surface_mesh(): the points sorted by grid cell and their neighbours.
 struct MeshScratch {
   std::vector<Eigen::Vector3d> input;               // the obstacle points to mesh (extract_navigable_space)
+  std::vector<Eigen::Vector3d> input_view;          // ... and their cells' view_sum (toward the sensor)
   Eigen::Vector3d lower = Eigen::Vector3d::Zero();  // grid origin (centred frame) [m]
   double extent = 0.0;                              // largest side of the points' box [m]
   double cell = 1.0;                                // grid cell edge [m]

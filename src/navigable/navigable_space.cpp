@@ -111,11 +111,17 @@ bool seen_free(const OccupancyMap& map, const Eigen::Vector3d& p) {
   return probability && *probability <= map.config().prob_miss + 1e-6;
 }
 
-// Whether a triangle crosses space the rays showed empty: its centroid or an edge's midpoint.
-bool crosses_free_space(const OccupancyMap& map, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+// Whether a triangle crosses space the rays showed empty: its centroid or an edge's midpoint lies
+// in a free cell, and so does the point a cell behind it, away from the sensor (@p toward_sensor,
+// unit): the rays went on through it. On a surface the cell behind is the surface or its shadow;
+// the cell in front of a surface is free, and a face on a cell boundary (a facade at y = 7 m,
+// 5 cm cells) puts the midpoints of half its triangles there.
+bool crosses_free_space(const OccupancyMap& map, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                        const Eigen::Vector3d& toward_sensor) {
+  const Eigen::Vector3d behind = -map.resolution() * toward_sensor;
   for (const Eigen::Vector3d& p : {Eigen::Vector3d((a + b + c) / 3.0), Eigen::Vector3d(0.5 * (a + b)), Eigen::Vector3d(0.5 * (b + c)),
                                    Eigen::Vector3d(0.5 * (a + c))})
-    if (seen_free(map, p)) return true;
+    if (seen_free(map, p) && seen_free(map, p + behind)) return true;
   return false;
 }
 
@@ -264,8 +270,13 @@ void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& c
     const Eigen::Vector3d& b = sparse[static_cast<std::size_t>(t[1])];
     const Eigen::Vector3d& c = sparse[static_cast<std::size_t>(t[2])];
     const bool long_edge = (b - a).squaredNorm() > short_sq || (c - b).squaredNorm() > short_sq || (a - c).squaredNorm() > short_sq;
-    if (long_edge && crosses_free_space(map, a, b, c)) continue;
-    mesh.triangles.push_back({index[static_cast<std::size_t>(t[0])], index[static_cast<std::size_t>(t[1])], index[static_cast<std::size_t>(t[2])]});
+    const std::array<std::int32_t, 3> ids{index[static_cast<std::size_t>(t[0])], index[static_cast<std::size_t>(t[1])], index[static_cast<std::size_t>(t[2])]};
+    if (long_edge) {
+      Eigen::Vector3d view = Eigen::Vector3d::Zero();
+      for (const std::int32_t v : ids) view += scratch.input_view[static_cast<std::size_t>(v)];
+      if (crosses_free_space(map, a, b, c, view.normalized())) continue;
+    }
+    mesh.triangles.push_back(ids);
   }
 }
 
@@ -277,7 +288,9 @@ void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& c
 TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
                            NavigableSpaceResult& result) {
   std::vector<Eigen::Vector3d>& points = scratch.input;
+  std::vector<Eigen::Vector3d>& views = scratch.input_view;
   points.clear();
+  views.clear();
   std::size_t obstacle_cells = 0;
   for (std::size_t i = 0; i < leaves.leaves.size(); ++i)
     if (leaves.leaves[i].cls == LeafClass::kObstacle) obstacle_cells += leaves.cell_end[i] - leaves.cell_begin[i];
@@ -288,7 +301,10 @@ TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const 
     if (leaf.cls != LeafClass::kObstacle) continue;
     for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) result.obstacle_points.push_back(leaves.cells[c].mean);
     if (!leaf.planar) {
-      for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) points.push_back(leaves.cells[c].mean);
+      for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) {
+        points.push_back(leaves.cells[c].mean);
+        views.push_back(leaves.cells[c].view_sum.normalized());
+      }
       continue;
     }
     // One patch per group of cells that free space separates, grown by half a cell on every side,

@@ -608,6 +608,10 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
   // scan lines on their faces (a column of cells rising by a step) are obstacles and meshed too:
   // the 95 %.
   for (const std::string name : {"kerb north", "kerb south"}) EXPECT_GE(meshed[1][name], 0.95) << name;
+  // The facade 22-30 m away (y = 7 m: on a cell boundary): its scan lines' long triangles have
+  // midpoints in the free cells just in front of it, which alone do not make them cross free space
+  // (94.9 % when they did).
+  EXPECT_GE(meshed[1]["building north 3"], 0.95);
   // Near objects stay as meshed as they were.
   for (const std::string name : {"building north 1", "building south 1", "car north 0", "pole north 0", "end wall west"}) {
     EXPECT_GE(meshed[1][name], 0.95) << name;
