@@ -85,6 +85,11 @@ struct NavigableSpaceConfig {
   /// range as the samples spread; >= 1.
   double mesh_sparse_spacing_ratio = 3.0;
   double mesh_min_angle_deg = 3.0;  ///< Triangles with a smaller angle (needles, slivers' faces) are dropped [deg].
+  /// The obstacle mesh's vertices are cell means, half a cell inside the outline the cells sample:
+  /// each boundary edge of its triangles (an edge of one triangle only) is extended outward, in its
+  /// triangle's plane, by this many map cells, in [0, 2]; 0: off. The patches of planar leaves
+  /// reach half a cell past their cells already.
+  double mesh_boundary_extension = 0.5;
   /// Boundary of each space: alpha shape of its cells' means in the x-y plane; 0.75 leaf edges
   /// bridge the gaps between a LIDAR's scan lines.
   geometry::ConcaveHullSettings hull{.alpha_radius = 0.15, .simplify_tolerance = 0.01};

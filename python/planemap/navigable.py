@@ -63,6 +63,10 @@ class NavigableConfig(CheckedConfig):
         ... each edge at most this many times the spacing at both its ends (>= 1).
     mesh_min_angle_deg : float
         Obstacle-mesh triangles with a smaller angle are dropped [deg].
+    mesh_boundary_extension : float
+        The mesh's vertices are cell means, half a cell inside the outline the cells sample: each
+        boundary edge is extended outward in its triangle's plane by this many map cells, in [0, 2];
+        0: off.
     hull : ConcaveHullSettings
         Boundary of each space (alpha shape in x-y).
     decomposition : ConvexDecompositionSettings
@@ -90,6 +94,7 @@ class NavigableConfig(CheckedConfig):
     mesh_sparse_max_edge: float = 0.35
     mesh_sparse_spacing_ratio: float = 3.0
     mesh_min_angle_deg: float = 3.0
+    mesh_boundary_extension: float = 0.5
     hull: ConcaveHullSettings = field(default_factory=lambda: ConcaveHullSettings(alpha_radius=0.15, simplify_tolerance=0.01))
     decomposition: ConvexDecompositionSettings = field(default_factory=lambda: ConvexDecompositionSettings(concavity_tolerance=0.02))
     grid_resolution: float = 0.05

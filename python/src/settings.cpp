@@ -247,6 +247,7 @@ void visit(V& v, NavigableSpaceConfig& c) {
   v.field("mesh_sparse_max_edge", c.mesh_sparse_max_edge);
   v.field("mesh_sparse_spacing_ratio", c.mesh_sparse_spacing_ratio);
   v.field("mesh_min_angle_deg", c.mesh_min_angle_deg);
+  v.field("mesh_boundary_extension", c.mesh_boundary_extension);
   v.section("hull", [&](V& s) { visit_hull(s, c.hull); });
   v.section("decomposition", [&](V& s) { visit_decomposition(s, c.decomposition); });
   v.field("grid_resolution", c.grid_resolution);

@@ -26,6 +26,8 @@ def test_bad_parameters_raise_value_error_naming_them():
         planemap.navigable(np.zeros((10, 2)))
     with pytest.raises(ValueError, match="mesh_sparse_spacing_ratio"):
         planemap.NavigableConfig(mesh_sparse_spacing_ratio=0.5).validate()
+    with pytest.raises(ValueError, match="mesh_boundary_extension"):
+        planemap.NavigableConfig(mesh_boundary_extension=3.0).validate()
     with pytest.raises(ValueError, match="mesh_sparse_max_edge"):
         planemap.NavigableConfig(mesh_sparse_max_edge=float("nan")).validate()
     with pytest.raises(ValueError, match="max_angle_deg"):

@@ -303,6 +303,38 @@ void prune_to_reach(Scratch& s, double max_edge) {
   for (auto& axis : s.neighbour_xyz) axis.resize(out);
 }
 
+void extend_boundary_edges(double reach, MeshScratch& scratch, TriangleMesh& mesh) {
+  // Vertex indices < 2^31: a packed pair stays below 2^63, as the table's keys must.
+  const auto edge_key = [](std::int32_t a, std::int32_t b) {
+    return static_cast<std::uint64_t>(std::min(a, b)) << 32U | static_cast<std::uint32_t>(std::max(a, b));
+  };
+  // 1. How many triangles each edge is in.
+  FlatTable<std::int32_t>& uses = scratch.edge_uses;
+  uses.reset(3 * mesh.triangles.size() / 2);
+  for (const auto& t : mesh.triangles)
+    for (std::size_t k = 0; k < 3; ++k) ++*uses.try_emplace(edge_key(t[k], t[(k + 1) % 3]), 0).first;
+  // 2. Per edge of one triangle, the strip beyond it: away from the triangle's third vertex.
+  const std::size_t num_triangles = mesh.triangles.size();
+  for (std::size_t i = 0; i < num_triangles; ++i) {
+    const std::array<std::int32_t, 3> t = mesh.triangles[i];
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::int32_t ia = t[k], ib = t[(k + 1) % 3];
+      if (*uses.find(edge_key(ia, ib)) != 1) continue;
+      const Eigen::Vector3d a = mesh.vertices[static_cast<std::size_t>(ia)], b = mesh.vertices[static_cast<std::size_t>(ib)];
+      const Eigen::Vector3d along = (b - a).normalized();
+      Eigen::Vector3d out = 0.5 * (a + b) - mesh.vertices[static_cast<std::size_t>(t[(k + 2) % 3])];
+      out -= out.dot(along) * along;
+      if (!(out.squaredNorm() > 0.0)) continue;
+      out *= reach / out.norm();
+      const auto first = static_cast<std::int32_t>(mesh.vertices.size());
+      mesh.vertices.push_back(a + out);
+      mesh.vertices.push_back(b + out);
+      mesh.triangles.push_back({ia, ib, first + 1});
+      mesh.triangles.push_back({ia, first + 1, first});
+    }
+  }
+}
+
 TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle, MeshScratch& scratch,
                                   const SpacingRule& rule) {
   check_mesh_arguments(points, max_edge, min_angle);

@@ -81,6 +81,7 @@ struct Candidate {
 struct MeshScratch {
   std::vector<Eigen::Vector3d> input;               // the obstacle points to mesh (extract_navigable_space)
   std::vector<Eigen::Vector3d> input_view;          // ... and their cells' view_sum (toward the sensor)
+  common::FlatTable<std::int32_t> edge_uses;        // per mesh edge (its two vertices packed), the triangles it is in
   Eigen::Vector3d lower = Eigen::Vector3d::Zero();  // grid origin (centred frame) [m]
   double extent = 0.0;                              // largest side of the points' box [m]
   double cell = 1.0;                                // grid cell edge [m]
@@ -119,6 +120,10 @@ struct SpacingRule {
                                                 MeshScratch& scratch, const SpacingRule& rule = {});
 /// @throws InvalidArgument for non-finite points, max_edge not > 0 or min_angle_deg outside [0, 60).
 void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle_deg);
+
+/// Extends each boundary edge of @p mesh (an edge of one triangle only) outward by @p reach [m], in
+/// that triangle's plane and square to the edge: two triangles and two vertices per edge, appended.
+void extend_boundary_edges(double reach, MeshScratch& scratch, TriangleMesh& mesh);
 
 using common::FlatTable;
 using common::kKeyBits;

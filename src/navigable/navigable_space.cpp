@@ -284,7 +284,9 @@ void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& c
 // plane's cut polygon, clipped to each group of their cells (cell_group_boxes()) grown by half a
 // cell (a Delaunay triangulation of coplanar points is degenerate and slow); the points of the
 // others (one mean per cell, noise averaged) are meshed by their Gabriel facets (the Delaunay facets
-// delaunay_surface_mesh() keeps, found locally), and those no facet holds by add_sparse_triangles().
+// delaunay_surface_mesh() keeps, found locally), and those no facet holds by add_sparse_triangles();
+// the boundary edges of these triangles are then extended by mesh_boundary_extension cells, as
+// the patches are grown, to the outline the cells sample.
 TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
                            NavigableSpaceResult& result) {
   std::vector<Eigen::Vector3d>& points = scratch.input;
@@ -327,6 +329,7 @@ TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const 
   result.num_obstacle_points = points.size();
   TriangleMesh mesh = navigable_detail::gabriel_surface_mesh(points, config.mesh_max_edge, config.mesh_min_angle_deg, scratch);
   if (config.mesh_sparse_max_edge > config.mesh_max_edge) add_sparse_triangles(map, config, scratch, mesh);
+  if (config.mesh_boundary_extension > 0.0) navigable_detail::extend_boundary_edges(config.mesh_boundary_extension * leaves.resolution, scratch, mesh);
   const auto offset = static_cast<std::int32_t>(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), patches.vertices.begin(), patches.vertices.end());
   for (const auto& t : patches.triangles) mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
@@ -353,6 +356,8 @@ void NavigableSpaceConfig::validate() const {
   require(mesh_sparse_spacing_ratio >= 1.0 && std::isfinite(mesh_sparse_spacing_ratio), "mesh_sparse_spacing_ratio must be >= 1",
           mesh_sparse_spacing_ratio);
   require(mesh_min_angle_deg >= 0.0 && mesh_min_angle_deg < 60.0, "mesh_min_angle_deg must be in [0, 60)", mesh_min_angle_deg);
+  require(mesh_boundary_extension >= 0.0 && mesh_boundary_extension <= 2.0, "mesh_boundary_extension must be in [0, 2] cells",
+          mesh_boundary_extension);
   require(hull.alpha_radius > 0.0 && std::isfinite(hull.alpha_radius), "hull.alpha_radius must be > 0 m", hull.alpha_radius);
   require(grid_resolution > 0.0 && std::isfinite(grid_resolution), "grid_resolution must be > 0 m", grid_resolution);
   require(robot_height > 0.0 && std::isfinite(robot_height), "robot_height must be > 0 m", robot_height);

@@ -14,6 +14,7 @@
 #include <set>
 #include <tuple>
 
+#include "navigable/navigable_detail.hpp"
 #include "planemap/error.hpp"
 #include "planemap/navigable_evaluation.hpp"
 #include "planemap/navigable_space.hpp"
@@ -232,6 +233,51 @@ TEST(GabrielSurfaceMesh, DegenerateAndBadInput) {
   EXPECT_THROW((void)gabriel_surface_mesh(line, 0.1, 60.0), InvalidArgument);
 }
 
+// A unit square of two triangles in a tilted plane: its four outer edges get a strip each, in the
+// plane and square to the edge, and its diagonal (two triangles) none.
+TEST(ExtendBoundaryEdges, StripsBeyondTheOuterEdgesInTheTrianglesPlane) {
+  const Eigen::Isometry3d T = Eigen::Translation3d(5.0, -2.0, 1.0) * Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized());
+  TriangleMesh mesh;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(0, 1, 0)})
+    mesh.vertices.push_back(T * p);
+  mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  navigable_detail::MeshScratch scratch;
+  navigable_detail::extend_boundary_edges(0.1, scratch, mesh);
+  ASSERT_EQ(mesh.triangles.size(), 2U + 4U * 2U);
+  ASSERT_EQ(mesh.vertices.size(), 4U + 4U * 2U);
+  const Eigen::Vector3d normal = T.linear() * Eigen::Vector3d::UnitZ();
+  std::vector<Eigen::Vector2d> added;
+  for (std::size_t v = 4; v < mesh.vertices.size(); ++v) {
+    const Eigen::Vector3d local = T.inverse() * mesh.vertices[v];
+    EXPECT_NEAR(normal.dot(mesh.vertices[v] - mesh.vertices[0]), 0.0, 1e-12) << "in the plane";
+    added.push_back(local.head<2>());
+  }
+  // Each added vertex is a corner moved 0.1 out across one of its two edges.
+  std::vector<Eigen::Vector2d> expected{{0, -0.1}, {1, -0.1}, {1.1, 0}, {1.1, 1}, {1, 1.1}, {0, 1.1}, {-0.1, 1}, {-0.1, 0}};
+  for (const Eigen::Vector2d& e : expected) {
+    EXPECT_TRUE(std::any_of(added.begin(), added.end(), [&](const Eigen::Vector2d& a) { return (a - e).norm() < 1e-12; }))
+        << e.transpose();
+  }
+  // Every strip triangle has an area of 0.05 (half of 1 x 0.1): none is degenerate or doubled.
+  double strip_area = 0.0;
+  for (std::size_t t = 2; t < mesh.triangles.size(); ++t) {
+    const auto& [a, b, c] = mesh.triangles[t];
+    const double area = 0.5 * (mesh.vertices[b] - mesh.vertices[a]).cross(mesh.vertices[c] - mesh.vertices[a]).norm();
+    EXPECT_NEAR(area, 0.05, 1e-12);
+    strip_area += area;
+  }
+  EXPECT_NEAR(strip_area, 0.4, 1e-12);
+  // No boundary, nothing to extend; an empty mesh stays empty.
+  TriangleMesh closed;
+  closed.vertices = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1)};
+  closed.triangles = {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}};
+  navigable_detail::extend_boundary_edges(0.1, scratch, closed);
+  EXPECT_EQ(closed.triangles.size(), 4U);
+  TriangleMesh empty;
+  navigable_detail::extend_boundary_edges(0.1, scratch, empty);
+  EXPECT_TRUE(empty.triangles.empty());
+}
+
 // A constructed terrain seen from above: floor z = 0 for x < 0, then either a step of @p step
 // (with its riser) or a ramp of @p ramp_deg, both 3 m wide (y in [-1.5, 1.5]).
 PointCloud terrain(double step, double ramp_deg) {
@@ -431,6 +477,9 @@ TEST(NavigableSpace, BadParametersAreRejected) {
   config.mesh_sparse_spacing_ratio = 0.5;
   EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
   config = {};
+  config.mesh_boundary_extension = -0.5;
+  EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
+  config = {};
   config.mesh_sparse_max_edge = NAN;
   EXPECT_THROW({ NavigableSpacePipeline pipeline(config); }, InvalidArgument);
   config = {};
@@ -555,8 +604,9 @@ TEST(NavigableEvaluation, CountsTrianglesThatBridgeObjectsApartButNotObjectsThat
   }
 }
 
-// The figures on the simulated scenes (ground truth faces and labelled points).
-void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_coverage) {
+// The figures on the simulated scenes (ground truth faces and labelled points): every
+// object of 300 points or more, and those of @p small_objects, 95 % meshed.
+void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_coverage, const std::set<std::string>& small_objects = {}) {
   SimulationConfig sim_config;
   sim_config.scene = scene;
   sim_config.sensor = sensor;
@@ -567,13 +617,18 @@ void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_covera
   EXPECT_GE(e.coverage, min_coverage) << to_string(scene);
   EXPECT_TRUE(e.bridging.empty()) << to_string(scene) << ": " << e.bridging.size() << " triangles bridge objects";
   EXPECT_LE(e.on_obstacle + e.over_nothing, 0.01) << to_string(scene);
+  std::size_t small_met = 0;
   for (const ObstacleScore& o : e.obstacles) {
-    if (o.points < 300) continue;
+    if (o.points < 300 && small_objects.count(o.name) == 0) continue;
     EXPECT_GE(o.within_distance, 0.95) << to_string(scene) << ": " << o.name << " (" << o.points << " points)";
+    small_met += small_objects.count(o.name);
   }
+  EXPECT_EQ(small_met, small_objects.size()) << "each small object named is scored";
 }
 
-TEST(NavigableSpaceAccuracy, Mixed) { expect_scene_accuracy(SceneKind::kMixed, SensorKind::kSpinningLidar, 0.95); }
+// The platform's side (59 points) is mostly the rims of its 5 cm cells: meshed once the mesh's
+// boundary edges reach the outline the cells sample (94.9 % with the edges at the cell means).
+TEST(NavigableSpaceAccuracy, Mixed) { expect_scene_accuracy(SceneKind::kMixed, SensorKind::kSpinningLidar, 0.95, {"platform"}); }
 TEST(NavigableSpaceAccuracy, Room) { expect_scene_accuracy(SceneKind::kRoom, SensorKind::kSpinningLidar, 0.95); }
 
 // The street from the HDL-64E: far objects are sampled by scan lines 10-20 cm apart, which the
