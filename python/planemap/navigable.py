@@ -66,7 +66,8 @@ class NavigableConfig(CheckedConfig):
     mesh_boundary_extension : float
         The mesh's vertices are cell means, half a cell inside the outline the cells sample: each
         boundary edge is extended outward in its triangle's plane by this many map cells, in [0, 2];
-        0: off.
+        0: off. A point no triangle holds (a lone scan line) is joined to its nearest points along
+        its line within mesh_max_edge by strips as wide on either side, facing the sensor.
     hull : ConcaveHullSettings
         Boundary of each space (alpha shape in x-y).
     decomposition : ConvexDecompositionSettings

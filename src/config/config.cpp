@@ -166,7 +166,7 @@ void visit(Visitor& v, NavigableSpaceConfig& c) {
   v.field("mesh_sparse_max_edge", c.mesh_sparse_max_edge, "points no such triangle holds (far scan lines) are meshed with edges up to this [m]");
   v.field("mesh_sparse_spacing_ratio", c.mesh_sparse_spacing_ratio, "... each edge at most this many times the points' spacing");
   v.field("mesh_min_angle_deg", c.mesh_min_angle_deg, "obstacle-mesh triangles with a smaller angle are dropped [deg]");
-  v.field("mesh_boundary_extension", c.mesh_boundary_extension, "the mesh's boundary edges are extended outward by this many cells");
+  v.field("mesh_boundary_extension", c.mesh_boundary_extension, "the mesh's boundary edges are extended outward by this many cells, lone scan lines get strips as wide");
   v.field("alpha_radius", c.hull.alpha_radius, "alpha radius of each space's boundary [m]");
   v.field("concavity_tolerance", c.decomposition.concavity_tolerance, "Lien-Amato tau of the convex pieces [m]");
   v.field("grid_resolution", c.grid_resolution, "traversability grid cell [m]");

@@ -335,6 +335,92 @@ void extend_boundary_edges(double reach, MeshScratch& scratch, TriangleMesh& mes
   }
 }
 
+void add_line_strips(std::size_t num_points, double max_edge, double half_width, MeshScratch& scratch, TriangleMesh& mesh) {
+  if (num_points < 2) return;
+  // 1. The points no triangle holds.
+  std::vector<char>& held = scratch.strip_held;
+  held.assign(num_points, 0);
+  for (const auto& t : mesh.triangles)
+    for (const std::int32_t v : t)
+      if (static_cast<std::size_t>(v) < num_points) held[static_cast<std::size_t>(v)] = 1;
+  // 2. All points binned in cells of max_edge from their lower corner (CSR by bin number).
+  Eigen::Vector3d lower = mesh.vertices[0];
+  for (std::size_t i = 0; i < num_points; ++i) lower = lower.cwiseMin(mesh.vertices[i]);
+  const auto bin = [&](const Eigen::Vector3d& p) -> Eigen::Vector3i { return ((p - lower) / max_edge).array().floor().cast<int>(); };
+  FlatTable<std::int32_t>& bins = scratch.strip_bins;
+  bins.reset(num_points);
+  std::vector<std::int32_t>& bin_of = scratch.strip_bin_of;
+  bin_of.resize(num_points);
+  std::int32_t num_bins = 0;
+  for (std::size_t i = 0; i < num_points; ++i) {
+    const Eigen::Vector3i b = bin(mesh.vertices[i]);
+    if (b.maxCoeff() >= kKeyLimit) return;  // points spread over more than 2^20 cells: no strips
+    const auto [number, added] = bins.try_emplace(pack_key(b), num_bins);
+    num_bins += added ? 1 : 0;
+    bin_of[i] = *number;
+  }
+  std::vector<std::uint32_t>& begin = scratch.strip_begin;
+  std::vector<std::uint32_t>& order = scratch.strip_order;
+  begin.assign(static_cast<std::size_t>(num_bins) + 1, 0);
+  for (const std::int32_t b : bin_of) ++begin[static_cast<std::size_t>(b) + 1];
+  for (std::size_t b = 1; b < begin.size(); ++b) begin[b] += begin[b - 1];
+  order.resize(num_points);
+  std::vector<std::uint32_t>& fill = scratch.strip_fill;
+  fill.assign(begin.begin(), begin.end() - 1);
+  for (std::size_t i = 0; i < num_points; ++i) order[fill[static_cast<std::size_t>(bin_of[i])]++] = static_cast<std::uint32_t>(i);
+  // 3. Each unheld point's nearest other point within max_edge, and its nearest on the other side
+  //    (more than 90 deg from the first): its neighbours along its line. A duplicate is no neighbour.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs = scratch.strip_pairs;
+  pairs.clear();
+  // The nearest point to vertex i within max_edge whose offset has a negative dot product with
+  // @p side (any, for a zero side), or -1.
+  const auto nearest_to = [&](std::uint32_t i, const Eigen::Vector3d& side) {
+    const Eigen::Vector3d& p = mesh.vertices[i];
+    const Eigen::Vector3i c = bin(p);
+    const bool any_side = side.squaredNorm() == 0.0;
+    double best = max_edge * max_edge;
+    std::int64_t nearest = -1;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::int32_t* b = bins.find(pack_key(Eigen::Vector3i(c.x() + dx, c.y() + dy, c.z() + dz)));
+          if (b == nullptr) continue;
+          for (std::uint32_t k = begin[static_cast<std::size_t>(*b)]; k < begin[static_cast<std::size_t>(*b) + 1]; ++k) {
+            const Eigen::Vector3d offset = mesh.vertices[order[k]] - p;
+            const double d = offset.squaredNorm();
+            if (d > 0.0 && d <= best && (any_side || offset.dot(side) < 0.0)) best = d, nearest = order[k];
+          }
+        }
+    return nearest;
+  };
+  for (std::uint32_t i = 0; i < num_points; ++i) {
+    if (held[i] != 0) continue;
+    const std::int64_t first = nearest_to(i, Eigen::Vector3d::Zero());
+    if (first < 0) continue;
+    const Eigen::Vector3d side = mesh.vertices[static_cast<std::size_t>(first)] - mesh.vertices[i];
+    for (const std::int64_t j : {first, nearest_to(i, side)})
+      if (j >= 0) pairs.emplace_back(std::min(i, static_cast<std::uint32_t>(j)), std::max(i, static_cast<std::uint32_t>(j)));
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  // 4. The strips: across the pair and the direction toward the sensor, so they face it.
+  for (const auto& [i, j] : pairs) {
+    const Eigen::Vector3d a = mesh.vertices[i], b = mesh.vertices[j];
+    Eigen::Vector3d across = (b - a).cross(scratch.input_view[i] + scratch.input_view[j]);
+    if (!(across.squaredNorm() > 0.0)) continue;  // seen end-on, or no view direction
+    across *= half_width / across.norm();
+    // Two halves, each with the pair itself as an edge (so a strip's triangle has both points).
+    const auto first = static_cast<std::int32_t>(mesh.vertices.size());
+    for (const Eigen::Vector3d& v : {Eigen::Vector3d(a + across), Eigen::Vector3d(b + across), Eigen::Vector3d(b - across), Eigen::Vector3d(a - across)})
+      mesh.vertices.push_back(v);
+    const auto ia = static_cast<std::int32_t>(i), ib = static_cast<std::int32_t>(j);
+    mesh.triangles.push_back({ia, ib, first + 1});
+    mesh.triangles.push_back({ia, first + 1, first});
+    mesh.triangles.push_back({ia, first + 3, first + 2});
+    mesh.triangles.push_back({ia, first + 2, ib});
+  }
+}
+
 TriangleMesh gabriel_surface_mesh(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle, MeshScratch& scratch,
                                   const SpacingRule& rule) {
   check_mesh_arguments(points, max_edge, min_angle);

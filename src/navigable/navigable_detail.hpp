@@ -82,6 +82,11 @@ struct MeshScratch {
   std::vector<Eigen::Vector3d> input;               // the obstacle points to mesh (extract_navigable_space)
   std::vector<Eigen::Vector3d> input_view;          // ... and their cells' view_sum (toward the sensor)
   common::FlatTable<std::int32_t> edge_uses;        // per mesh edge (its two vertices packed), the triangles it is in
+  common::FlatTable<std::int32_t> strip_bins;       // add_line_strips(): bin of max_edge cells -> its number
+  std::vector<char> strip_held;                     // ... per point: a triangle's vertex
+  std::vector<std::int32_t> strip_bin_of;           // ... per point, its bin
+  std::vector<std::uint32_t> strip_begin, strip_order, strip_fill;  // ... the points bin by bin (CSR)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> strip_pairs;  // ... the pairs to join
   Eigen::Vector3d lower = Eigen::Vector3d::Zero();  // grid origin (centred frame) [m]
   double extent = 0.0;                              // largest side of the points' box [m]
   double cell = 1.0;                                // grid cell edge [m]
@@ -124,6 +129,12 @@ void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max
 /// Extends each boundary edge of @p mesh (an edge of one triangle only) outward by @p reach [m], in
 /// that triangle's plane and square to the edge: two triangles and two vertices per edge, appended.
 void extend_boundary_edges(double reach, MeshScratch& scratch, TriangleMesh& mesh);
+
+/// Joins each of the first @p num_points vertices of @p mesh that no triangle holds to its nearest
+/// other one of them, when that lies within @p max_edge [m], by a strip 2 @p half_width wide that
+/// faces the sensor (scratch.input_view, per vertex): a scan line or a column of samples with
+/// nothing to make a triangle with. Each such pair once; four vertices and two triangles each.
+void add_line_strips(std::size_t num_points, double max_edge, double half_width, MeshScratch& scratch, TriangleMesh& mesh);
 
 using common::FlatTable;
 using common::kKeyBits;

@@ -286,7 +286,8 @@ void add_sparse_triangles(const OccupancyMap& map, const NavigableSpaceConfig& c
 // others (one mean per cell, noise averaged) are meshed by their Gabriel facets (the Delaunay facets
 // delaunay_surface_mesh() keeps, found locally), and those no facet holds by add_sparse_triangles();
 // the boundary edges of these triangles are then extended by mesh_boundary_extension cells, as
-// the patches are grown, to the outline the cells sample.
+// the patches are grown, to the outline the cells sample, and the points still in no triangle
+// (lone scan lines, columns) get strips as wide along their lines.
 TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const NavigableSpaceConfig& config, navigable_detail::MeshScratch& scratch,
                            NavigableSpaceResult& result) {
   std::vector<Eigen::Vector3d>& points = scratch.input;
@@ -329,7 +330,11 @@ TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const 
   result.num_obstacle_points = points.size();
   TriangleMesh mesh = navigable_detail::gabriel_surface_mesh(points, config.mesh_max_edge, config.mesh_min_angle_deg, scratch);
   if (config.mesh_sparse_max_edge > config.mesh_max_edge) add_sparse_triangles(map, config, scratch, mesh);
-  if (config.mesh_boundary_extension > 0.0) navigable_detail::extend_boundary_edges(config.mesh_boundary_extension * leaves.resolution, scratch, mesh);
+  if (config.mesh_boundary_extension > 0.0) {
+    const double reach = config.mesh_boundary_extension * leaves.resolution;
+    navigable_detail::extend_boundary_edges(reach, scratch, mesh);
+    navigable_detail::add_line_strips(points.size(), config.mesh_max_edge, reach, scratch, mesh);
+  }
   const auto offset = static_cast<std::int32_t>(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), patches.vertices.begin(), patches.vertices.end());
   for (const auto& t : patches.triangles) mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});

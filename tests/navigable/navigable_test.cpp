@@ -278,6 +278,57 @@ TEST(ExtendBoundaryEdges, StripsBeyondTheOuterEdgesInTheTrianglesPlane) {
   EXPECT_TRUE(empty.triangles.empty());
 }
 
+// A line of five samples 4 cm apart seen from above, and a triangle beside it: the line gets one
+// strip per pair of neighbours along it (none across the gap to the lone sample 20 cm on, none
+// from the triangle's vertices), each 2 x 1 cm wide in the plane facing the sensor.
+TEST(AddLineStrips, JoinsAPointNoTriangleHoldsToItsNeighboursAlongItsLine) {
+  TriangleMesh mesh;
+  for (int k = 0; k < 5; ++k) mesh.vertices.emplace_back(0.04 * k, 0.0, 0.0);
+  mesh.vertices.emplace_back(0.36, 0.0, 0.0);  // alone: 20 cm from the line's end
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0.5, 0), Eigen::Vector3d(0.05, 0.5, 0), Eigen::Vector3d(0, 0.55, 0)}) mesh.vertices.push_back(p);
+  mesh.triangles = {{6, 7, 8}};
+  navigable_detail::MeshScratch scratch;
+  scratch.input_view.assign(mesh.vertices.size(), Eigen::Vector3d::UnitZ());
+  navigable_detail::add_line_strips(mesh.vertices.size(), 0.09, 0.01, scratch, mesh);
+  ASSERT_EQ(mesh.triangles.size(), 1U + 4U * 4U) << "four pairs along the line, four triangles each";
+  std::set<std::pair<std::int32_t, std::int32_t>> pairs;
+  double area = 0.0;
+  for (std::size_t t = 1; t < mesh.triangles.size(); ++t) {
+    const auto& [a, b, c] = mesh.triangles[t];
+    const Eigen::Vector3d n = (mesh.vertices[b] - mesh.vertices[a]).cross(mesh.vertices[c] - mesh.vertices[a]);
+    EXPECT_NEAR(n.x(), 0.0, 1e-15);
+    EXPECT_NEAR(n.y(), 0.0, 1e-15);  // in the plane z = 0, which faces the sensor above
+    area += 0.5 * n.norm();
+    if (b < 5) pairs.emplace(std::min(a, b), std::max(a, b));
+    for (const std::int32_t v : {a, b, c}) EXPECT_TRUE(v < 5 || v >= 9) << "the lone sample and the triangle's vertices get none";
+  }
+  EXPECT_EQ(pairs, (std::set<std::pair<std::int32_t, std::int32_t>>{{0, 1}, {1, 2}, {2, 3}, {3, 4}}));
+  EXPECT_NEAR(area, 4 * 0.04 * 0.02, 1e-12);
+  for (const auto& p : {Eigen::Vector3d(0.06, 0.009, 0.0), Eigen::Vector3d(0.15, -0.009, 0.0)}) {
+    bool covered = false;  // inside one of the strips' triangles (all in z = 0)
+    for (std::size_t t = 1; t < mesh.triangles.size() && !covered; ++t) {
+      const auto& tri = mesh.triangles[t];
+      const auto side = [&](int i, int j) {
+        const Eigen::Vector3d e = mesh.vertices[tri[j]] - mesh.vertices[tri[i]], q = p - mesh.vertices[tri[i]];
+        return e.x() * q.y() - e.y() * q.x();
+      };
+      const double s0 = side(0, 1), s1 = side(1, 2), s2 = side(2, 0);
+      covered = (s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0);
+    }
+    EXPECT_TRUE(covered) << p.transpose();
+  }
+  // Seen end-on (the sensor along the line) there is no strip; one point alone makes none.
+  TriangleMesh end_on;
+  end_on.vertices = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.04, 0, 0)};
+  scratch.input_view.assign(2, Eigen::Vector3d::UnitX());
+  navigable_detail::add_line_strips(2, 0.09, 0.01, scratch, end_on);
+  EXPECT_TRUE(end_on.triangles.empty());
+  TriangleMesh one;
+  one.vertices = {Eigen::Vector3d(0, 0, 0)};
+  navigable_detail::add_line_strips(1, 0.09, 0.01, scratch, one);
+  EXPECT_TRUE(one.triangles.empty());
+}
+
 // A constructed terrain seen from above: floor z = 0 for x < 0, then either a step of @p step
 // (with its riser) or a ramp of @p ramp_deg, both 3 m wide (y in [-1.5, 1.5]).
 PointCloud terrain(double step, double ramp_deg) {
@@ -629,10 +680,13 @@ void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_covera
 // The platform's side (59 points) is mostly the rims of its 5 cm cells: meshed once the mesh's
 // boundary edges reach the outline the cells sample (94.9 % with the edges at the cell means).
 TEST(NavigableSpaceAccuracy, Mixed) { expect_scene_accuracy(SceneKind::kMixed, SensorKind::kSpinningLidar, 0.95, {"platform"}); }
-TEST(NavigableSpaceAccuracy, Room) { expect_scene_accuracy(SceneKind::kRoom, SensorKind::kSpinningLidar, 0.95); }
+// The shelf board (53 points) is seen at a grazing angle: its front corners are cells with a point
+// or two that no triangle holds, meshed by their strips (90.6 % without).
+TEST(NavigableSpaceAccuracy, Room) { expect_scene_accuracy(SceneKind::kRoom, SensorKind::kSpinningLidar, 0.95, {"shelf board 0"}); }
 
 // The street from the HDL-64E: far objects are sampled by scan lines 10-20 cm apart, which the
-// 9 cm triangles cannot join; the sparse pass meshes them without a bridge.
+// 9 cm triangles cannot join; the sparse pass, the boundary extension and the strips along lone
+// scan lines mesh them without a bridge.
 TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
   SimulationConfig sim_config;
   sim_config.scene = SceneKind::kStreet;
@@ -642,8 +696,9 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
   NavigableSpaceConfig config;
   settings.max_range = config.map.max_range;
   std::map<std::string, double> meshed[2];
-  for (const bool sparse : {false, true}) {
+  for (const bool sparse : {false, true}) {  // the 9 cm triangles alone, then everything
     config.mesh_sparse_max_edge = sparse ? NavigableSpaceConfig{}.mesh_sparse_max_edge : 0.0;
+    config.mesh_boundary_extension = sparse ? NavigableSpaceConfig{}.mesh_boundary_extension : 0.0;
     NavigableSpacePipeline pipeline(config);
     const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
     const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, {sim.scans[0].cloud}, settings);
@@ -667,8 +722,9 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
   // midpoints in the free cells just in front of it, which alone do not make them cross free space
   // (94.9 % when they did).
   EXPECT_GE(meshed[1]["building north 3"], 0.95);
-  // Near objects stay as meshed as they were.
-  for (const std::string name : {"building north 1", "building south 1", "car north 0", "pole north 0", "end wall west"}) {
+  // Near objects stay as meshed as they were; car south 0 (9-15 m) is 97 % since its lone scan
+  // lines and columns have strips (93.9 % without).
+  for (const std::string name : {"building north 1", "building south 1", "car north 0", "car south 0", "pole north 0", "end wall west"}) {
     EXPECT_GE(meshed[1][name], 0.95) << name;
   }
 }
