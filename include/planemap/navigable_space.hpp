@@ -89,8 +89,9 @@ struct NavigableSpaceConfig {
   /// each boundary edge of its triangles (an edge of one triangle only) is extended outward, in its
   /// triangle's plane, by this many map cells, in [0, 2]; 0: off. The patches of planar leaves
   /// reach half a cell past their cells already. A point that no triangle holds (a lone scan line,
-  /// a column of samples) is joined to its nearest points along its line within mesh_max_edge by
-  /// strips as wide on either side, facing the sensor.
+  /// a column of samples) is joined to its nearest points along its line by strips as wide on
+  /// either side, facing the sensor: within mesh_max_edge, or up to mesh_sparse_max_edge to another
+  /// such point under the sparse triangles' spacing rule and free-space test.
   double mesh_boundary_extension = 0.5;
   /// Boundary of each space: alpha shape of its cells' means in the x-y plane; 0.75 leaf edges
   /// bridge the gaps between a LIDAR's scan lines.

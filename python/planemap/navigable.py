@@ -67,7 +67,8 @@ class NavigableConfig(CheckedConfig):
         The mesh's vertices are cell means, half a cell inside the outline the cells sample: each
         boundary edge is extended outward in its triangle's plane by this many map cells, in [0, 2];
         0: off. A point no triangle holds (a lone scan line) is joined to its nearest points along
-        its line within mesh_max_edge by strips as wide on either side, facing the sensor.
+        its line by strips as wide on either side, facing the sensor: within mesh_max_edge, or up to
+        mesh_sparse_max_edge to another such point under the sparse triangles' rules.
     hull : ConcaveHullSettings
         Boundary of each space (alpha shape in x-y).
     decomposition : ConvexDecompositionSettings

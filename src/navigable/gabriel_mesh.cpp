@@ -15,6 +15,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 
 #include "navigable/navigable_detail.hpp"
@@ -254,6 +255,65 @@ void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double m
   }
 }
 
+// Points (a subset of a vertex list, by index) binned in cubes of their search radius, for nearest
+// neighbour queries within it.
+class PointBins {
+ public:
+  PointBins(const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::uint32_t>& subset, double radius) : radius_(radius) {
+    if (subset.empty()) return;
+    lower_ = vertices[subset.front()];
+    for (const std::uint32_t i : subset) lower_ = lower_.cwiseMin(vertices[i]);
+    std::vector<std::int32_t> bin_of(subset.size());
+    std::int32_t num_bins = 0;
+    bins_.reset(subset.size());
+    for (std::size_t k = 0; k < subset.size(); ++k) {
+      const Eigen::Vector3i b = bin(vertices[subset[k]]);
+      if (b.maxCoeff() >= kKeyLimit - 1) {  // spread over more than 2^20 bins: no neighbours at all
+        bins_.reset(0);
+        return;
+      }
+      const auto [number, added] = bins_.try_emplace(pack_key(b), num_bins);
+      num_bins += added ? 1 : 0;
+      bin_of[k] = *number;
+    }
+    begin_.assign(static_cast<std::size_t>(num_bins) + 1, 0);
+    for (const std::int32_t b : bin_of) ++begin_[static_cast<std::size_t>(b) + 1];
+    std::partial_sum(begin_.begin(), begin_.end(), begin_.begin());
+    std::vector<std::uint32_t> fill(begin_.begin(), begin_.end() - 1);
+    order_.resize(subset.size());
+    for (std::size_t k = 0; k < subset.size(); ++k) order_[fill[static_cast<std::size_t>(bin_of[k])]++] = subset[k];
+  }
+  /// The nearest binned point to vertex i within the radius whose offset has a negative dot product
+  /// with @p side (any, for a zero side), other than i and its duplicates; -1 for none.
+  [[nodiscard]] std::int64_t nearest(const std::vector<Eigen::Vector3d>& vertices, std::uint32_t i, const Eigen::Vector3d& side) const {
+    if (begin_.empty()) return -1;
+    const Eigen::Vector3d& p = vertices[i];
+    const Eigen::Vector3i c = bin(p);
+    const bool any_side = side.squaredNorm() == 0.0;
+    double best = radius_ * radius_;
+    std::int64_t found = -1;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::int32_t* b = bins_.find(pack_key(Eigen::Vector3i(c.x() + dx, c.y() + dy, c.z() + dz)));
+          if (b == nullptr) continue;
+          for (std::uint32_t k = begin_[static_cast<std::size_t>(*b)]; k < begin_[static_cast<std::size_t>(*b) + 1]; ++k) {
+            const Eigen::Vector3d offset = vertices[order_[k]] - p;
+            const double d = offset.squaredNorm();
+            if (d > 0.0 && d <= best && (any_side || offset.dot(side) < 0.0)) best = d, found = order_[k];
+          }
+        }
+    return found;
+  }
+
+ private:
+  [[nodiscard]] Eigen::Vector3i bin(const Eigen::Vector3d& p) const { return ((p - lower_) / radius_).array().floor().cast<int>(); }
+  double radius_;
+  Eigen::Vector3d lower_ = Eigen::Vector3d::Zero();
+  FlatTable<std::int32_t> bins_;
+  std::vector<std::uint32_t> begin_, order_;
+};
+
 }  // namespace
 
 void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max_edge, double min_angle) {
@@ -335,7 +395,8 @@ void extend_boundary_edges(double reach, MeshScratch& scratch, TriangleMesh& mes
   }
 }
 
-void add_line_strips(std::size_t num_points, double max_edge, double half_width, MeshScratch& scratch, TriangleMesh& mesh) {
+void add_line_strips(std::size_t num_points, double max_edge, double half_width, MeshScratch& scratch, TriangleMesh& mesh,
+                     const LongStrips& long_strips) {
   if (num_points < 2) return;
   // 1. The points no triangle holds.
   std::vector<char>& held = scratch.strip_held;
@@ -343,67 +404,48 @@ void add_line_strips(std::size_t num_points, double max_edge, double half_width,
   for (const auto& t : mesh.triangles)
     for (const std::int32_t v : t)
       if (static_cast<std::size_t>(v) < num_points) held[static_cast<std::size_t>(v)] = 1;
-  // 2. All points binned in cells of max_edge from their lower corner (CSR by bin number).
-  Eigen::Vector3d lower = mesh.vertices[0];
-  for (std::size_t i = 0; i < num_points; ++i) lower = lower.cwiseMin(mesh.vertices[i]);
-  const auto bin = [&](const Eigen::Vector3d& p) -> Eigen::Vector3i { return ((p - lower) / max_edge).array().floor().cast<int>(); };
-  FlatTable<std::int32_t>& bins = scratch.strip_bins;
-  bins.reset(num_points);
-  std::vector<std::int32_t>& bin_of = scratch.strip_bin_of;
-  bin_of.resize(num_points);
-  std::int32_t num_bins = 0;
-  for (std::size_t i = 0; i < num_points; ++i) {
-    const Eigen::Vector3i b = bin(mesh.vertices[i]);
-    if (b.maxCoeff() >= kKeyLimit) return;  // points spread over more than 2^20 cells: no strips
-    const auto [number, added] = bins.try_emplace(pack_key(b), num_bins);
-    num_bins += added ? 1 : 0;
-    bin_of[i] = *number;
-  }
-  std::vector<std::uint32_t>& begin = scratch.strip_begin;
-  std::vector<std::uint32_t>& order = scratch.strip_order;
-  begin.assign(static_cast<std::size_t>(num_bins) + 1, 0);
-  for (const std::int32_t b : bin_of) ++begin[static_cast<std::size_t>(b) + 1];
-  for (std::size_t b = 1; b < begin.size(); ++b) begin[b] += begin[b - 1];
-  order.resize(num_points);
-  std::vector<std::uint32_t>& fill = scratch.strip_fill;
-  fill.assign(begin.begin(), begin.end() - 1);
-  for (std::size_t i = 0; i < num_points; ++i) order[fill[static_cast<std::size_t>(bin_of[i])]++] = static_cast<std::uint32_t>(i);
-  // 3. Each unheld point's nearest other point within max_edge, and its nearest on the other side
-  //    (more than 90 deg from the first): its neighbours along its line. A duplicate is no neighbour.
+  std::vector<std::uint32_t>& lone = scratch.strip_lone;
+  lone.clear();
+  for (std::uint32_t i = 0; i < num_points; ++i)
+    if (held[i] == 0) lone.push_back(i);
+  std::vector<std::uint32_t> all(num_points);
+  std::iota(all.begin(), all.end(), 0U);
+  // 2. Each lone point's nearest point within max_edge, and its nearest on the other side; among
+  //    the lone points alone, the same up to the long bound, where the spacing rule allows it.
   std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs = scratch.strip_pairs;
   pairs.clear();
-  // The nearest point to vertex i within max_edge whose offset has a negative dot product with
-  // @p side (any, for a zero side), or -1.
-  const auto nearest_to = [&](std::uint32_t i, const Eigen::Vector3d& side) {
-    const Eigen::Vector3d& p = mesh.vertices[i];
-    const Eigen::Vector3i c = bin(p);
-    const bool any_side = side.squaredNorm() == 0.0;
-    double best = max_edge * max_edge;
-    std::int64_t nearest = -1;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const std::int32_t* b = bins.find(pack_key(Eigen::Vector3i(c.x() + dx, c.y() + dy, c.z() + dz)));
-          if (b == nullptr) continue;
-          for (std::uint32_t k = begin[static_cast<std::size_t>(*b)]; k < begin[static_cast<std::size_t>(*b) + 1]; ++k) {
-            const Eigen::Vector3d offset = mesh.vertices[order[k]] - p;
-            const double d = offset.squaredNorm();
-            if (d > 0.0 && d <= best && (any_side || offset.dot(side) < 0.0)) best = d, nearest = order[k];
-          }
+  const auto join_along_line = [&](const std::vector<std::uint32_t>& among, double reach, bool is_long) {
+    const PointBins bins(mesh.vertices, among, reach);
+    std::vector<double> spacing;
+    if (is_long) {
+      spacing.resize(num_points, 0.0);
+      for (const std::uint32_t i : lone) {
+        const std::int64_t j = bins.nearest(mesh.vertices, i, Eigen::Vector3d::Zero());
+        spacing[i] = j < 0 ? 0.0 : (mesh.vertices[static_cast<std::size_t>(j)] - mesh.vertices[i]).norm();
+      }
+    }
+    for (const std::uint32_t i : lone) {
+      const std::int64_t first = bins.nearest(mesh.vertices, i, Eigen::Vector3d::Zero());
+      if (first < 0) continue;
+      const Eigen::Vector3d side = mesh.vertices[static_cast<std::size_t>(first)] - mesh.vertices[i];
+      for (const std::int64_t j : {first, bins.nearest(mesh.vertices, i, side)}) {
+        if (j < 0) continue;
+        const auto k = static_cast<std::uint32_t>(j);
+        if (is_long) {
+          const double length = (mesh.vertices[k] - mesh.vertices[i]).norm();
+          if (length <= max_edge) continue;  // the short pass's
+          if (length > long_strips.spacing_ratio * std::min(spacing[i], spacing[k])) continue;
+          if (long_strips.keep && !long_strips.keep(i, k)) continue;
         }
-    return nearest;
+        pairs.emplace_back(std::min(i, k), std::max(i, k));
+      }
+    }
   };
-  for (std::uint32_t i = 0; i < num_points; ++i) {
-    if (held[i] != 0) continue;
-    const std::int64_t first = nearest_to(i, Eigen::Vector3d::Zero());
-    if (first < 0) continue;
-    const Eigen::Vector3d side = mesh.vertices[static_cast<std::size_t>(first)] - mesh.vertices[i];
-    for (const std::int64_t j : {first, nearest_to(i, side)})
-      if (j >= 0) pairs.emplace_back(std::min(i, static_cast<std::uint32_t>(j)), std::max(i, static_cast<std::uint32_t>(j)));
-  }
+  join_along_line(all, max_edge, false);
+  if (long_strips.max_edge > max_edge) join_along_line(lone, long_strips.max_edge, true);
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  // 4. The strips: across the pair and the direction toward the sensor, so they face it.
+  // 3. The strips: across the pair and the direction toward the sensor, so they face it.
   for (const auto& [i, j] : pairs) {
     const Eigen::Vector3d a = mesh.vertices[i], b = mesh.vertices[j];
     Eigen::Vector3d across = (b - a).cross(scratch.input_view[i] + scratch.input_view[j]);

@@ -5,6 +5,7 @@
 #include <array>
 #include <bit>
 #include <cstdint>
+#include <functional>
 #include <unordered_map>
 #include <utility>
 #include <numeric>
@@ -82,10 +83,8 @@ struct MeshScratch {
   std::vector<Eigen::Vector3d> input;               // the obstacle points to mesh (extract_navigable_space)
   std::vector<Eigen::Vector3d> input_view;          // ... and their cells' view_sum (toward the sensor)
   common::FlatTable<std::int32_t> edge_uses;        // per mesh edge (its two vertices packed), the triangles it is in
-  common::FlatTable<std::int32_t> strip_bins;       // add_line_strips(): bin of max_edge cells -> its number
-  std::vector<char> strip_held;                     // ... per point: a triangle's vertex
-  std::vector<std::int32_t> strip_bin_of;           // ... per point, its bin
-  std::vector<std::uint32_t> strip_begin, strip_order, strip_fill;  // ... the points bin by bin (CSR)
+  std::vector<char> strip_held;                     // add_line_strips(): per point, a triangle's vertex
+  std::vector<std::uint32_t> strip_lone;            // ... the points that are not
   std::vector<std::pair<std::uint32_t, std::uint32_t>> strip_pairs;  // ... the pairs to join
   Eigen::Vector3d lower = Eigen::Vector3d::Zero();  // grid origin (centred frame) [m]
   double extent = 0.0;                              // largest side of the points' box [m]
@@ -130,11 +129,23 @@ void check_mesh_arguments(const std::vector<Eigen::Vector3d>& points, double max
 /// that triangle's plane and square to the edge: two triangles and two vertices per edge, appended.
 void extend_boundary_edges(double reach, MeshScratch& scratch, TriangleMesh& mesh);
 
+/// Longer strips between two points no triangle holds (the far samples of a column or scan line).
+struct LongStrips {
+  double max_edge = 0.0;       ///< [m]; <= the short bound: none.
+  double spacing_ratio = 3.0;  ///< Each at most this many times the spacing at both its ends (the nearest other such point).
+  /// Whether a long pair (vertex indices) may be joined: the caller's free-space test.
+  std::function<bool(std::uint32_t, std::uint32_t)> keep;
+};
+
 /// Joins each of the first @p num_points vertices of @p mesh that no triangle holds to its nearest
-/// other one of them, when that lies within @p max_edge [m], by a strip 2 @p half_width wide that
-/// faces the sensor (scratch.input_view, per vertex): a scan line or a column of samples with
-/// nothing to make a triangle with. Each such pair once; four vertices and two triangles each.
-void add_line_strips(std::size_t num_points, double max_edge, double half_width, MeshScratch& scratch, TriangleMesh& mesh);
+/// other one of them within @p max_edge [m], and to its nearest on the other side (more than 90
+/// deg away), by strips 2 @p half_width wide that face the sensor (scratch.input_view, per
+/// vertex): a scan line or a column of samples with nothing to make a triangle with. Such points
+/// are also joined to each other so along their line up to @p long_strips.max_edge, under its
+/// spacing rule and test. Each pair once; four vertices and four triangles each, two of which
+/// have the pair as an edge.
+void add_line_strips(std::size_t num_points, double max_edge, double half_width, MeshScratch& scratch, TriangleMesh& mesh,
+                     const LongStrips& long_strips = {});
 
 using common::FlatTable;
 using common::kKeyBits;

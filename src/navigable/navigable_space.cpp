@@ -333,7 +333,16 @@ TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const 
   if (config.mesh_boundary_extension > 0.0) {
     const double reach = config.mesh_boundary_extension * leaves.resolution;
     navigable_detail::extend_boundary_edges(reach, scratch, mesh);
-    navigable_detail::add_line_strips(points.size(), config.mesh_max_edge, reach, scratch, mesh);
+    // Strips longer than the 9 cm bound follow the sparse pass's rules: the spacing at both ends
+    // and no free space crossed.
+    const navigable_detail::LongStrips long_strips{
+        .max_edge = config.mesh_sparse_max_edge,
+        .spacing_ratio = config.mesh_sparse_spacing_ratio,
+        .keep = [&](std::uint32_t i, std::uint32_t j) {
+          const Eigen::Vector3d &a = mesh.vertices[i], &b = mesh.vertices[j];
+          return !crosses_free_space(map, a, b, 0.5 * (a + b), (scratch.input_view[i] + scratch.input_view[j]).normalized());
+        }};
+    navigable_detail::add_line_strips(points.size(), config.mesh_max_edge, reach, scratch, mesh, long_strips);
   }
   const auto offset = static_cast<std::int32_t>(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), patches.vertices.begin(), patches.vertices.end());

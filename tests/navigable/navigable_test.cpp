@@ -329,6 +329,35 @@ TEST(AddLineStrips, JoinsAPointNoTriangleHoldsToItsNeighboursAlongItsLine) {
   EXPECT_TRUE(one.triangles.empty());
 }
 
+// A far column of four samples 15 cm apart (beyond the 9 cm bound) seen from the side: joined by
+// the long strips when their test keeps them, not when it refuses; and a sample whose spacing is
+// 4 cm (a neighbour that close) is joined to nothing 15 cm away (3 x 4 cm < 15 cm).
+TEST(AddLineStrips, LongStripsFollowTheSpacingRuleAndTheirTest) {
+  const auto column = [](bool crowded) {
+    TriangleMesh mesh;
+    for (int k = 0; k < 4; ++k) mesh.vertices.emplace_back(20.0, 3.0, 0.2 + 0.15 * k);
+    if (crowded) mesh.vertices.emplace_back(20.0, 3.04, 0.2);  // 4 cm beside the lowest sample
+    return mesh;
+  };
+  navigable_detail::MeshScratch scratch;
+  const auto strips = [&](TriangleMesh mesh, bool keep) {
+    const auto samples = static_cast<std::int32_t>(mesh.vertices.size());
+    scratch.input_view.assign(mesh.vertices.size(), Eigen::Vector3d(-1.0, 0.0, 0.0));
+    const navigable_detail::LongStrips long_strips{.max_edge = 0.35, .spacing_ratio = 3.0,
+                                                   .keep = [keep](std::uint32_t, std::uint32_t) { return keep; }};
+    navigable_detail::add_line_strips(mesh.vertices.size(), 0.09, 0.025, scratch, mesh, long_strips);
+    std::set<std::pair<std::int32_t, std::int32_t>> pairs;
+    for (const auto& [a, b, c] : mesh.triangles)
+      if (b < samples) pairs.emplace(std::min(a, b), std::max(a, b));  // the half with the pair as an edge
+    return pairs;
+  };
+  using Pairs = std::set<std::pair<std::int32_t, std::int32_t>>;
+  EXPECT_EQ(strips(column(false), true), (Pairs{{0, 1}, {1, 2}, {2, 3}}));
+  EXPECT_TRUE(strips(column(false), false).empty());
+  // The crowded sample and the lowest one: one short strip; the lowest is joined to nothing above.
+  EXPECT_EQ(strips(column(true), true), (Pairs{{0, 4}, {1, 2}, {2, 3}}));
+}
+
 // A constructed terrain seen from above: floor z = 0 for x < 0, then either a step of @p step
 // (with its riser) or a ramp of @p ramp_deg, both 3 m wide (y in [-1.5, 1.5]).
 PointCloud terrain(double step, double ramp_deg) {
@@ -722,9 +751,10 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
   // midpoints in the free cells just in front of it, which alone do not make them cross free space
   // (94.9 % when they did).
   EXPECT_GE(meshed[1]["building north 3"], 0.95);
-  // Near objects stay as meshed as they were; car south 0 (9-15 m) is 97 % since its lone scan
-  // lines and columns have strips (93.9 % without).
-  for (const std::string name : {"building north 1", "building south 1", "car north 0", "car south 0", "pole north 0", "end wall west"}) {
+  // Near objects stay as meshed as they were; cars south 0 and north 1 (9-18 m) are 97 and 96 %
+  // since their lone scan lines and columns have strips (93.9 and 90.1 % without).
+  for (const std::string name :
+       {"building north 1", "building south 1", "car north 0", "car south 0", "car north 1", "pole north 0", "end wall west"}) {
     EXPECT_GE(meshed[1][name], 0.95) << name;
   }
 }
