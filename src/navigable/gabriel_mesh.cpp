@@ -19,6 +19,7 @@
 #include <string>
 
 #include "navigable/navigable_detail.hpp"
+#include "regions/neighbour_table.hpp"
 #include "planemap/error.hpp"
 
 namespace planemap {
@@ -259,34 +260,22 @@ void triangles_from(const Scratch& s, std::uint32_t i, double max_edge, double m
 // neighbour queries within it.
 class PointBins {
  public:
-  PointBins(const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::uint32_t>& subset, double radius) : radius_(radius) {
+  PointBins(const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::uint32_t>& subset, double radius)
+      : subset_(subset), radius_(radius) {
     if (subset.empty()) return;
     lower_ = vertices[subset.front()];
     for (const std::uint32_t i : subset) lower_ = lower_.cwiseMin(vertices[i]);
-    std::vector<std::int32_t> bin_of(subset.size());
-    std::int32_t num_bins = 0;
-    bins_.reset(subset.size());
+    std::vector<Eigen::Vector3i> keys(subset.size());
     for (std::size_t k = 0; k < subset.size(); ++k) {
-      const Eigen::Vector3i b = bin(vertices[subset[k]]);
-      if (b.maxCoeff() >= kKeyLimit - 1) {  // spread over more than 2^20 bins: no neighbours at all
-        bins_.reset(0);
-        return;
-      }
-      const auto [number, added] = bins_.try_emplace(pack_key(b), num_bins);
-      num_bins += added ? 1 : 0;
-      bin_of[k] = *number;
+      keys[k] = bin(vertices[subset[k]]);
+      if (keys[k].maxCoeff() >= kKeyLimit - 1) return;  // spread over more than 2^20 bins: no neighbours at all
     }
-    begin_.assign(static_cast<std::size_t>(num_bins) + 1, 0);
-    for (const std::int32_t b : bin_of) ++begin_[static_cast<std::size_t>(b) + 1];
-    std::partial_sum(begin_.begin(), begin_.end(), begin_.begin());
-    std::vector<std::uint32_t> fill(begin_.begin(), begin_.end() - 1);
-    order_.resize(subset.size());
-    for (std::size_t k = 0; k < subset.size(); ++k) order_[fill[static_cast<std::size_t>(bin_of[k])]++] = subset[k];
+    bins_ = regions_detail::group_by_key(keys);
   }
   /// The nearest binned point to vertex i within the radius whose offset has a negative dot product
   /// with @p side (any, for a zero side), other than i and its duplicates; -1 for none.
   [[nodiscard]] std::int64_t nearest(const std::vector<Eigen::Vector3d>& vertices, std::uint32_t i, const Eigen::Vector3d& side) const {
-    if (begin_.empty()) return -1;
+    if (bins_.first.empty()) return -1;
     const Eigen::Vector3d& p = vertices[i];
     const Eigen::Vector3i c = bin(p);
     const bool any_side = side.squaredNorm() == 0.0;
@@ -295,12 +284,13 @@ class PointBins {
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
-          const std::int32_t* b = bins_.find(pack_key(Eigen::Vector3i(c.x() + dx, c.y() + dy, c.z() + dz)));
-          if (b == nullptr) continue;
-          for (std::uint32_t k = begin_[static_cast<std::size_t>(*b)]; k < begin_[static_cast<std::size_t>(*b) + 1]; ++k) {
-            const Eigen::Vector3d offset = vertices[order_[k]] - p;
+          const std::int32_t b = bins_.numbering.find(pack_key(Eigen::Vector3i(c.x() + dx, c.y() + dy, c.z() + dz)));
+          if (b < 0) continue;
+          for (std::int32_t k = bins_.first[static_cast<std::size_t>(b)]; k < bins_.first[static_cast<std::size_t>(b) + 1]; ++k) {
+            const std::uint32_t j = subset_[static_cast<std::size_t>(bins_.order[static_cast<std::size_t>(k)])];
+            const Eigen::Vector3d offset = vertices[j] - p;
             const double d = offset.squaredNorm();
-            if (d > 0.0 && d <= best && (any_side || offset.dot(side) < 0.0)) best = d, found = order_[k];
+            if (d > 0.0 && d <= best && (any_side || offset.dot(side) < 0.0)) best = d, found = j;
           }
         }
     return found;
@@ -308,10 +298,10 @@ class PointBins {
 
  private:
   [[nodiscard]] Eigen::Vector3i bin(const Eigen::Vector3d& p) const { return ((p - lower_) / radius_).array().floor().cast<int>(); }
+  const std::vector<std::uint32_t>& subset_;
   double radius_;
   Eigen::Vector3d lower_ = Eigen::Vector3d::Zero();
-  FlatTable<std::int32_t> bins_;
-  std::vector<std::uint32_t> begin_, order_;
+  regions_detail::KeyGroups bins_;  // the subset's positions grouped by bin
 };
 
 }  // namespace
