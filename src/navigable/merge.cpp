@@ -287,9 +287,9 @@ std::vector<NavigableSpace> form_spaces(Merge& m, std::vector<Polygon3d>& patche
 
 // Final classes: space leaves are navigable (with their patches); planar leaves of small spaces are
 // obstacles; sparse leaves left over are obstacles when they reach up (a pole's scan line), touch
-// a non-sparse obstacle leaf (the foot of a kerb or a wall, below the height test) or hold part of a
-// surface that rises by more than a step within one x-y column (the scan lines on a kerb's face,
-// each a sparse leaf), else unknown.
+// a non-sparse obstacle leaf (the foot of a kerb or a wall, below the height test) or a sparse one
+// that reaches up (a car's lowest scan line), or hold part of a surface that rises by more than a
+// step within one x-y column (the scan lines on a kerb's face, each a sparse leaf), else unknown.
 void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vector<std::int32_t>& space_of_root, std::vector<NavigableSpace>& spaces) {
   auto& all = m.leaves.leaves;
   const auto in_space = [&](std::size_t k) { return m.navigable[k] && space_of_root[static_cast<std::size_t>(m.root(k))] >= 0; };
@@ -322,6 +322,11 @@ void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vecto
     for (const std::int32_t j : touching) take(static_cast<std::size_t>(j));
     return highest - lowest >= m.config.max_step_height;
   };
+  // The sparse leaves that reach up or stand above the ground: obstacles, and what a low sparse
+  // leaf touching one belongs to (a car's lowest scan line beside the lines on its side).
+  std::vector<char> tall(all.size(), 0);
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (all[i].sparse && !in_space(i)) tall[i] = sparse_obstacle(m.leaves, i, ground, m.config.sparse_obstacle_height) ? 1 : 0;
   std::vector<std::int32_t> touching;
   for (std::size_t i = 0; i < all.size(); ++i) {
     NavigableLeaf& leaf = all[i];
@@ -332,10 +337,11 @@ void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vecto
       spaces[static_cast<std::size_t>(space)].leaves.push_back(static_cast<std::int32_t>(i));
       spaces[static_cast<std::size_t>(space)].patches.push_back(std::move(patches[i]));
     } else if (leaf.sparse) {
-      bool obstacle = sparse_obstacle(m.leaves, i, ground, m.config.sparse_obstacle_height);
+      bool obstacle = tall[i] != 0;
       if (!obstacle) {
         m.index.touching(m.leaves, static_cast<std::int32_t>(i), touching);
-        obstacle = touches_obstacle(touching) || column_rises(i, touching);
+        obstacle = touches_obstacle(touching) || column_rises(i, touching) ||
+                   std::any_of(touching.begin(), touching.end(), [&](std::int32_t j) { return tall[static_cast<std::size_t>(j)] != 0; });
       }
       leaf.cls = obstacle ? LeafClass::kObstacle : LeafClass::kUnknown;
     } else {

@@ -492,6 +492,31 @@ TEST(NavigableSpace, ScanLinesStackedOnAKerbsFaceAreObstacles) {
   EXPECT_EQ(update.result.spaces.size(), 2U);
 }
 
+// A far car's lowest scan line: a few samples 6 cm above the road, in the car's shadow (no road
+// under them), in a top leaf of their own beside the one holding the column of samples on the
+// car's front (both sparse: too few points). Neither tall, nor 10 cm above the ground, nor beside a
+// non-sparse obstacle, nor over a rising column: they were left unknown. The column beside them
+// reaches up, so they are the car's.
+TEST(NavigableSpace, ALowSparseLineBesideATallSparseOneIsAnObstacle) {
+  PointCloud cloud;
+  for (double y = -1.0; y < 1.0; y += 0.02)
+    for (double x = -1.5; x < -0.1; x += 0.02) cloud.points.emplace_back(x, y, 0.0);  // road, up to the shadow
+  for (double z = 0.15; z < 0.95; z += 0.15) cloud.points.emplace_back(1.58, 0.01, z);  // the car's front: one column
+  for (const double y : {-0.09, -0.03, 0.03, 0.09}) cloud.points.emplace_back(1.62, y, 0.06);  // its lowest line, next top leaf
+  cloud.sensor_pose = Eigen::Translation3d(-3.0, 0.0, 1.5) * Eigen::Isometry3d::Identity();
+  cloud.set_unorganized();
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceUpdate update = pipeline.update(cloud);
+  std::size_t line = 0, column = 0;
+  for (const Eigen::Vector3d& p : update.result.obstacle_points) {
+    line += std::abs(p.x() - 1.62) < 0.02 && std::abs(p.z() - 0.06) < 0.02;
+    column += std::abs(p.x() - 1.58) < 0.02 && p.z() > 0.1;
+  }
+  EXPECT_EQ(column, 6U) << "the column reaches up: an obstacle";
+  EXPECT_EQ(line, 4U) << "the line's four cells, one sample each";
+  EXPECT_EQ(update.result.spaces.size(), 1U);
+}
+
 TEST(NavigableSpace, RegionsContractAndOutputs) {
   NavigableSpacePipeline pipeline;
   const NavigableSpaceUpdate update = pipeline.update(terrain(0.15, 0.0));
@@ -751,10 +776,11 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
   // midpoints in the free cells just in front of it, which alone do not make them cross free space
   // (94.9 % when they did).
   EXPECT_GE(meshed[1]["building north 3"], 0.95);
-  // Near objects stay as meshed as they were; cars south 0 and north 1 (9-18 m) are 97 and 96 %
-  // since their lone scan lines and columns have strips (93.9 and 90.1 % without).
-  for (const std::string name :
-       {"building north 1", "building south 1", "car north 0", "car south 0", "car north 1", "pole north 0", "end wall west"}) {
+  // Near objects stay as meshed as they were; cars south 0, north 1 and south 1 (9-22 m) are 97,
+  // 97 and 95.5 % since their lone scan lines and columns have strips (93.9, 90.1 and 88.8 %
+  // without) and car south 1's lowest line, beside the lines on its side, is an obstacle.
+  for (const std::string name : {"building north 1", "building south 1", "car north 0", "car south 0", "car north 1", "car south 1",
+                                 "pole north 0", "end wall west"}) {
     EXPECT_GE(meshed[1][name], 0.95) << name;
   }
 }
