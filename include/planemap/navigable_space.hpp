@@ -69,9 +69,10 @@ struct NavigableSpaceConfig {
   double min_space_area = 1.0;
   /// Sparse leaves whose points reach this far above their lowest point (a pole seen by one scan
   /// line), or stand this high above the navigable ground around them (a facade's scan line), are
-  /// obstacles, as are those touching a non-sparse obstacle leaf (a kerb's foot) and those where the
-  /// cells of one x-y column, theirs and their neighbours', rise by max_step_height or more (the
-  /// scan lines on a kerb's face); the others that no navigable neighbour explains stay unknown [m].
+  /// obstacles, as are those touching a non-sparse obstacle leaf (a kerb's foot) or such a tall
+  /// sparse one (a car's lowest scan line) and those where the cells of one x-y column, theirs and
+  /// their neighbours', rise by max_step_height or more (the scan lines on a kerb's face); the
+  /// others that no navigable neighbour explains stay unknown [m].
   double sparse_obstacle_height = 0.1;
   double mesh_max_edge = 0.09;      ///< Obstacle-mesh triangles with a longer edge are dropped [m] (< 10 cm: no bridges between objects).
   /// Obstacle points that no triangle holds (samples farther apart than mesh_max_edge: a car or a
