@@ -406,16 +406,15 @@ void add_line_strips(std::size_t num_points, double max_edge, double half_width,
   pairs.clear();
   const auto join_along_line = [&](const std::vector<std::uint32_t>& among, double reach, bool is_long) {
     const PointBins bins(mesh.vertices, among, reach);
-    std::vector<double> spacing;
-    if (is_long) {
-      spacing.resize(num_points, 0.0);
-      for (const std::uint32_t i : lone) {
-        const std::int64_t j = bins.nearest(mesh.vertices, i, Eigen::Vector3d::Zero());
-        spacing[i] = j < 0 ? 0.0 : (mesh.vertices[static_cast<std::size_t>(j)] - mesh.vertices[i]).norm();
-      }
+    // Each lone point's nearest; its distance is the point's spacing (the long strips' rule).
+    std::vector<std::int64_t> nearest(num_points, -1);
+    std::vector<double> spacing(num_points, 0.0);
+    for (const std::uint32_t i : lone) {
+      nearest[i] = bins.nearest(mesh.vertices, i, Eigen::Vector3d::Zero());
+      if (nearest[i] >= 0) spacing[i] = (mesh.vertices[static_cast<std::size_t>(nearest[i])] - mesh.vertices[i]).norm();
     }
     for (const std::uint32_t i : lone) {
-      const std::int64_t first = bins.nearest(mesh.vertices, i, Eigen::Vector3d::Zero());
+      const std::int64_t first = nearest[i];
       if (first < 0) continue;
       const Eigen::Vector3d side = mesh.vertices[static_cast<std::size_t>(first)] - mesh.vertices[i];
       for (const std::int64_t j : {first, bins.nearest(mesh.vertices, i, side)}) {

@@ -111,17 +111,28 @@ bool seen_free(const OccupancyMap& map, const Eigen::Vector3d& p) {
   return probability && *probability <= map.config().prob_miss + 1e-6;
 }
 
-// Whether a triangle crosses space the rays showed empty: its centroid or an edge's midpoint lies
-// in a free cell, and so does the point a cell behind it, away from the sensor (@p toward_sensor,
-// unit): the rays went on through it. On a surface the cell behind is the surface or its shadow;
-// the cell in front of a surface is free, and a face on a cell boundary (a facade at y = 7 m,
-// 5 cm cells) puts the midpoints of half its triangles there.
+// Whether the rays went on through @p p: it lies in a free cell, and so does the point a cell
+// behind it, away from the sensor (@p toward_sensor, unit). On a surface the cell behind is the
+// surface or its shadow; the cell in front of a surface is free, and a face on a cell boundary (a
+// facade at y = 7 m, 5 cm cells) puts the midpoints of half its triangles there.
+bool seen_through(const OccupancyMap& map, const Eigen::Vector3d& p, const Eigen::Vector3d& toward_sensor) {
+  return seen_free(map, p) && seen_free(map, p - map.resolution() * toward_sensor);
+}
+
+// Whether a triangle crosses space the rays showed empty: at its centroid or an edge's midpoint.
 bool crosses_free_space(const OccupancyMap& map, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                         const Eigen::Vector3d& toward_sensor) {
-  const Eigen::Vector3d behind = -map.resolution() * toward_sensor;
   for (const Eigen::Vector3d& p : {Eigen::Vector3d((a + b + c) / 3.0), Eigen::Vector3d(0.5 * (a + b)), Eigen::Vector3d(0.5 * (b + c)),
                                    Eigen::Vector3d(0.5 * (a + c))})
-    if (seen_free(map, p) && seen_free(map, p + behind)) return true;
+    if (seen_through(map, p, toward_sensor)) return true;
+  return false;
+}
+
+// Whether a segment (a strip's pair) crosses space the rays showed empty: at its midpoint or its
+// quarter points.
+bool segment_crosses_free_space(const OccupancyMap& map, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& toward_sensor) {
+  for (const double t : {0.5, 0.75, 0.25})
+    if (seen_through(map, a + t * (b - a), toward_sensor)) return true;
   return false;
 }
 
@@ -340,7 +351,7 @@ TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const 
         .spacing_ratio = config.mesh_sparse_spacing_ratio,
         .keep = [&](std::uint32_t i, std::uint32_t j) {
           const Eigen::Vector3d &a = mesh.vertices[i], &b = mesh.vertices[j];
-          return !crosses_free_space(map, a, b, 0.5 * (a + b), (scratch.input_view[i] + scratch.input_view[j]).normalized());
+          return !segment_crosses_free_space(map, a, b, (scratch.input_view[i] + scratch.input_view[j]).normalized());
         }};
     navigable_detail::add_line_strips(points.size(), config.mesh_max_edge, reach, scratch, mesh, long_strips);
   }
