@@ -49,7 +49,9 @@ struct NavigableSpaceConfig {
   /// Organized scans: mixed returns at depth jumps are dropped before the map (as the planar-region
   /// pipeline does); they float in the gaps between objects, where the mesh would join them.
   bool use_flying_point_filter = true;
-  FlyingPointFilterConfig flying_points;
+  /// The filter keeps the true returns beside an occluding edge (keep_continued_surfaces): the far
+  /// cars' and facades' samples next to their outlines, which the mesh needs.
+  FlyingPointFilterConfig flying_points{.keep_continued_surfaces = true};
   /// Top leaves are 2^leaf_levels cells wide (32 x 5 cm = 1.6 m), in [0, 6]. Large leaves fit the
   /// far, sparse scan lines of a LIDAR (2 m apart on the road at 20 m); where they are not planar the
   /// octree splits them, down to single cells (bench/navigable_bench.cpp --leaf-levels compares).

@@ -17,6 +17,11 @@ def _navigable_map() -> OccupancyMapConfig:
     return OccupancyMapConfig(resolution=0.05, max_range=30.0, near_miss_radius=0.1, normal_mode="pca")
 
 
+def _navigable_flying_points() -> FlyingPointFilterConfig:
+    # Keeps the true returns beside an occluding edge (the C++ NavigableSpaceConfig::flying_points).
+    return FlyingPointFilterConfig(keep_continued_surfaces=True)
+
+
 @dataclass
 class NavigableConfig(CheckedConfig):
     """Every parameter of navigable-space extraction (C++ ``NavigableSpaceConfig``).
@@ -32,7 +37,8 @@ class NavigableConfig(CheckedConfig):
         Organized scans: drop mixed returns at depth jumps before the map (they float in the gaps
         between objects, where the mesh would join them).
     flying_points : FlyingPointFilterConfig
-        The filter's settings.
+        The filter's settings; it keeps the true returns beside an occluding edge
+        (``keep_continued_surfaces``), which the mesh needs.
     leaf_levels : int
         Top leaves are ``2 ** leaf_levels`` cells wide (1.6 m), in [0, 6].
     max_plane_mse : float
@@ -81,7 +87,7 @@ class NavigableConfig(CheckedConfig):
 
     map: OccupancyMapConfig = field(default_factory=_navigable_map)
     use_flying_point_filter: bool = True
-    flying_points: FlyingPointFilterConfig = field(default_factory=FlyingPointFilterConfig)
+    flying_points: FlyingPointFilterConfig = field(default_factory=_navigable_flying_points)
     leaf_levels: int = 5
     max_plane_mse: float = 1.0e-4
     max_cell_distance: float = 0.02

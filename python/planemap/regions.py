@@ -56,6 +56,10 @@ class FlyingPointFilterConfig:
         with steady range steps, is a surface seen at a grazing angle and keeps its points; 0: off.
     surface_max_step_ratio : float
         Organized clouds: consecutive range steps of such a run differ by at most this factor, >= 1.
+    keep_continued_surfaces : bool
+        Organized clouds: the farther point of a jump pair is kept when its next neighbour beyond it
+        on the same line lies within ``min_depth_jump`` of it (a true return beside an occluding
+        edge); off: the paper's test.
     """
 
     max_angle_deg: float = 10.0
@@ -65,6 +69,7 @@ class FlyingPointFilterConfig:
     max_neighbor_angle_deg: float = 0.5
     min_surface_run: int = 4
     surface_max_step_ratio: float = 1.5
+    keep_continued_surfaces: bool = False
 
 
 @dataclass

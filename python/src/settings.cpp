@@ -169,6 +169,7 @@ void visit_flying_points(V& s, FlyingPointFilterConfig& f) {
   s.field("max_neighbor_angle_deg", f.max_neighbor_angle_deg);
   s.field("min_surface_run", f.min_surface_run);
   s.field("surface_max_step_ratio", f.surface_max_step_ratio);
+  s.field("keep_continued_surfaces", f.keep_continued_surfaces);
 }
 
 // The polygon settings (sections of both pipelines' configs).

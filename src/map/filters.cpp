@@ -109,6 +109,13 @@ std::ptrdiff_t shadowed_point(const std::vector<Ray>& rays, std::size_t a, std::
   return cosine > cos_max_angle ? static_cast<std::ptrdiff_t>(far) : -1;
 }
 
+// The far point of a jump pair and its next neighbour beyond it on the same line lie within
+// min_jump of each other: a true return on a surface that goes on behind the edge (a door's reveal
+// behind the facade's corner). A mixed return floats between the two surfaces, away from both.
+bool continues_surface(const std::vector<Ray>& rays, std::size_t far, std::size_t beyond, float min_jump) {
+  return rays[beyond].valid() && std::abs(rays[beyond].range - rays[far].range) <= min_jump;
+}
+
 // Two range steps that continue one surface: the same direction, neither more than max_ratio
 // times the other. Along a surface seen at a grazing angle the steps grow slowly with the range; a
 // mixed return splits one jump into two arbitrary parts and stands out against the steps before it.
@@ -162,15 +169,22 @@ void flag_organized(const PointCloud& cloud, const std::vector<Ray>& rays, const
     for (std::size_t row = 0; row < height; ++row) mark_grazed_runs(rays, row * width, 1, width, config, min_jump, grazed);
     for (std::size_t col = 0; col < width; ++col) mark_grazed_runs(rays, col, width, height, config, min_jump, grazed);
   }
-  auto test = [&](std::size_t a, std::size_t b) {
+  // The pair (a, b) along a line whose points lie stride apart; before / after: whether a has a
+  // neighbour before it and b one after it on that line.
+  auto test = [&](std::size_t a, std::size_t b, std::size_t stride, bool before, bool after) {
     const std::ptrdiff_t rejected = shadowed_point(rays, a, b, cos_max, min_jump);
-    if (rejected >= 0 && grazed[static_cast<std::size_t>(rejected)] == 0) keep[static_cast<std::size_t>(rejected)] = 0;
+    if (rejected < 0 || grazed[static_cast<std::size_t>(rejected)] != 0) return;
+    const auto far = static_cast<std::size_t>(rejected);
+    if (config.keep_continued_surfaces && (far == b ? after : before) &&
+        continues_surface(rays, far, far == b ? b + stride : a - stride, min_jump))
+      return;
+    keep[far] = 0;
   };
   for (std::size_t row = 0; row < height; ++row) {
     for (std::size_t col = 0; col < width; ++col) {
       const std::size_t i = row * width + col;
-      if (col + 1 < width) test(i, i + 1);                             // scan-line neighbour
-      if (config.use_columns && row + 1 < height) test(i, i + width);  // next scan line
+      if (col + 1 < width) test(i, i + 1, 1, col > 0, col + 2 < width);  // scan-line neighbour
+      if (config.use_columns && row + 1 < height) test(i, i + width, width, row > 0, row + 2 < height);  // next scan line
     }
   }
 }

@@ -207,15 +207,23 @@ struct FlyingScene {
   std::set<std::size_t> veil;  // wall points next to a flying point (allowed to go)
 };
 
-FlyingScene flying_scene() {
+constexpr int kFlyingRows = 16;
+constexpr int kFlyingCols = 200;
+
+// The block and the wall scanned, every return true.
+PointCloud block_before_wall() {
   test::Scene scene;
   scene.ground_z.reset();
   scene.boxes.push_back({{4.0, -10.0, -10.0}, {4.2, 10.0, 10.0}});  // wall
   scene.boxes.push_back({{2.0, -0.3, -1.0}, {2.2, 0.3, 1.0}});     // block
+  return test::scan_scene(scene, Eigen::Vector3d::Zero(), kFlyingRows, kFlyingCols, -0.5, 0.5, -0.1, 0.1);
+}
+
+FlyingScene flying_scene() {
   FlyingScene out;
-  const int rows = 16;
-  const int cols = 200;
-  out.cloud = test::scan_scene(scene, Eigen::Vector3d::Zero(), rows, cols, -0.5, 0.5, -0.1, 0.1);
+  const int rows = kFlyingRows;
+  const int cols = kFlyingCols;
+  out.cloud = block_before_wall();
   auto range = [&](std::size_t i) { return out.cloud.points[i].norm(); };
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c + 1 < cols; ++c) {
@@ -256,6 +264,23 @@ TEST(FlyingPointFilter, RemovesMixedPointsKeepsSurfacesOrganized) {
   EXPECT_EQ(filtered.width, scene.cloud.width);
   EXPECT_EQ(filtered.height, scene.cloud.height);
   EXPECT_EQ(filtered.count_finite(), kept.size());
+}
+
+// With keep_continued_surfaces the first wall return beside each of the block's edges stays: the
+// next wall return lies within the jump of it. The paper's test drops it with the mixed returns.
+TEST(FlyingPointFilter, KeepsTheTrueReturnBesideAnEdgeWhenTheSurfaceContinues) {
+  FlyingPointFilterConfig continued;
+  continued.keep_continued_surfaces = true;
+  const PointCloud clean = block_before_wall();
+  const std::size_t finite = clean.count_finite();
+  EXPECT_EQ(flying_point_filter_indices(clean, {}).size(), finite - 2 * kFlyingRows);  // two edges per row
+  EXPECT_EQ(flying_point_filter_indices(clean, continued).size(), finite);
+  // The mixed returns still go, and nothing else: their wall neighbours stay.
+  const FlyingScene scene = flying_scene();
+  const auto kept_list = flying_point_filter_indices(scene.cloud, continued);
+  const std::set<std::size_t> kept(kept_list.begin(), kept_list.end());
+  for (const std::size_t i : scene.flying) EXPECT_EQ(kept.count(i), 0U) << "flying point " << i << " kept";
+  EXPECT_EQ(kept.size(), finite - scene.flying.size());
 }
 
 // A wall the rays graze: its face y = 0.5 runs from x = 1 to 8 m beside the sensor, a far wall
