@@ -101,11 +101,12 @@ struct FlyingPointFilterConfig {
   int min_surface_run = 4;
   /// Organized: consecutive range steps of such a run differ by at most this factor (>= 1).
   double surface_max_step_ratio = 1.5;
-  /// Organized: the farther point of a jump pair is kept when its next neighbour beyond it on the
-  /// same line lies within min_depth_jump of it: a true return on a surface that goes on behind the
-  /// edge (a door's reveal behind a facade's corner). A mixed return floats between the two
-  /// surfaces; one that lands this close to the far one is within min_depth_jump of the truth. Off:
-  /// the paper's test, which also drops every true return beside an occluding edge.
+  /// Organized: the farther point of a jump pair is kept when the surface goes on beyond it along
+  /// the same line: its next neighbour lies within min_depth_jump of it (a door's reveal behind a
+  /// facade's corner), or the two range steps beyond it are steady within a factor of 2 (a car's
+  /// flank seen obliquely). A mixed return floats between the two surfaces; one that lands where
+  /// the far one goes on is that close to the truth. Off: the paper's test, which also drops
+  /// every true return beside an occluding edge.
   bool keep_continued_surfaces = false;
   int max_neighbors = 4;                ///< Unorganized: nearest angular neighbours tested. >= 1.
   double max_neighbor_angle_deg = 0.5;  ///< Unorganized: angular search radius [deg], in (0, 10]; ~2 beam spacings.

@@ -2,9 +2,11 @@
 #include "planemap/filters.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <span>
 #include <string>
 #include <utility>
 
@@ -109,13 +111,6 @@ std::ptrdiff_t shadowed_point(const std::vector<Ray>& rays, std::size_t a, std::
   return cosine > cos_max_angle ? static_cast<std::ptrdiff_t>(far) : -1;
 }
 
-// The far point of a jump pair and its next neighbour beyond it on the same line lie within
-// min_jump of each other: a true return on a surface that goes on behind the edge (a door's reveal
-// behind the facade's corner). A mixed return floats between the two surfaces, away from both.
-bool continues_surface(const std::vector<Ray>& rays, std::size_t far, std::size_t beyond, float min_jump) {
-  return rays[beyond].valid() && std::abs(rays[beyond].range - rays[far].range) <= min_jump;
-}
-
 // Two range steps that continue one surface: the same direction, neither more than max_ratio
 // times the other. Along a surface seen at a grazing angle the steps grow slowly with the range; a
 // mixed return splits one jump into two arbitrary parts and stands out against the steps before it.
@@ -123,6 +118,22 @@ bool steady_steps(float a, float b, float max_ratio) {
   if ((a > 0.0F) != (b > 0.0F)) return false;
   const float lo = std::min(std::abs(a), std::abs(b)), hi = std::max(std::abs(a), std::abs(b));
   return hi <= max_ratio * lo;
+}
+
+// The far point of a jump pair goes on along a surface beyond it (its next two neighbours on the
+// line, away from the near point): the next return lies within min_jump of it (a surface facing
+// the sensor, a door's reveal behind a facade's corner), or the two steps beyond it are steady
+// within kContinuedStepRatio (a surface seen obliquely, whose steps grow toward its silhouette: a
+// car's flank at 25 m, by 1.6-1.7 a sample). A mixed return floats at an arbitrary depth between
+// the two surfaces, away from both.
+constexpr float kContinuedStepRatio = 2.0F;
+
+bool continues_surface(const std::vector<Ray>& rays, std::size_t far, std::span<const std::size_t> beyond, float min_jump) {
+  if (beyond.empty() || !rays[beyond[0]].valid()) return false;
+  const float step = rays[beyond[0]].range - rays[far].range;
+  if (std::abs(step) <= min_jump) return true;
+  return beyond.size() > 1 && rays[beyond[1]].valid() &&
+         steady_steps(step, rays[beyond[1]].range - rays[beyond[0]].range, kContinuedStepRatio);
 }
 
 // One line of the image (a scan line, or the same column across scan lines): @p count returns from
@@ -169,23 +180,29 @@ void flag_organized(const PointCloud& cloud, const std::vector<Ray>& rays, const
     for (std::size_t row = 0; row < height; ++row) mark_grazed_runs(rays, row * width, 1, width, config, min_jump, grazed);
     for (std::size_t col = 0; col < width; ++col) mark_grazed_runs(rays, col, width, height, config, min_jump, grazed);
   }
-  // The pair (a, b) along a line whose points lie stride apart; before / after: whether a has a
-  // neighbour before it and b one after it on that line.
-  auto test = [&](std::size_t a, std::size_t b, std::size_t stride, bool before, bool after) {
+  // The pair at positions k and k + 1 of a line of count points, stride apart from first.
+  auto test = [&](std::size_t first, std::size_t stride, std::size_t count, std::size_t k) {
+    const std::size_t a = first + k * stride, b = a + stride;
     const std::ptrdiff_t rejected = shadowed_point(rays, a, b, cos_max, min_jump);
     if (rejected < 0 || grazed[static_cast<std::size_t>(rejected)] != 0) return;
     const auto far = static_cast<std::size_t>(rejected);
-    if (config.keep_continued_surfaces && (far == b ? after : before) &&
-        continues_surface(rays, far, far == b ? b + stride : a - stride, min_jump))
-      return;
+    if (config.keep_continued_surfaces) {
+      std::array<std::size_t, 2> beyond{};  // the far point's next neighbours, away from the near one
+      std::size_t n = 0;
+      for (std::size_t d = 1; d <= 2; ++d) {
+        if (far == b ? k + 1 + d >= count : d > k) break;
+        beyond[n++] = far == b ? b + d * stride : a - d * stride;
+      }
+      if (continues_surface(rays, far, std::span(beyond.data(), n), min_jump)) return;
+    }
     keep[far] = 0;
   };
   for (std::size_t row = 0; row < height; ++row) {
-    for (std::size_t col = 0; col < width; ++col) {
-      const std::size_t i = row * width + col;
-      if (col + 1 < width) test(i, i + 1, 1, col > 0, col + 2 < width);  // scan-line neighbour
-      if (config.use_columns && row + 1 < height) test(i, i + width, width, row > 0, row + 2 < height);  // next scan line
-    }
+    for (std::size_t col = 0; col + 1 < width; ++col) test(row * width, 1, width, col);  // scan-line neighbours
+  }
+  if (config.use_columns) {  // neighbours on consecutive scan lines
+    for (std::size_t col = 0; col < width; ++col)
+      for (std::size_t row = 0; row + 1 < height; ++row) test(col, width, height, row);
   }
 }
 

@@ -283,6 +283,42 @@ TEST(FlyingPointFilter, KeepsTheTrueReturnBesideAnEdgeWhenTheSurfaceContinues) {
   EXPECT_EQ(kept.size(), finite - scene.flying.size());
 }
 
+// Two scan lines with the same ranges, 0.5 deg between rays: a near surface at 5 m, then behind
+// its edge a far one seen obliquely, whose ranges fall by 20, 15 and 10 cm from one ray to the next
+// (too few steps for a grazed run). Its first return is in line with the near one across the jump:
+// the paper's test drops it; kept as the first of a surface's steady steps. A mixed return between
+// the two is not.
+TEST(FlyingPointFilter, KeepsTheFirstReturnOfAnObliqueSurfaceBehindAnEdgeButNotAMixedOne) {
+  const auto scan_lines = [](const std::vector<float>& ranges) {
+    PointCloud cloud;
+    constexpr float kStep = 0.5F * std::numbers::pi_v<float> / 180.0F;
+    for (int row = 0; row < 2; ++row) {
+      const float elevation = kStep * static_cast<float>(row);
+      for (std::size_t j = 0; j < ranges.size(); ++j) {
+        const float azimuth = kStep * static_cast<float>(j);
+        cloud.points.push_back(ranges[j] * Eigen::Vector3f(std::cos(elevation) * std::cos(azimuth),
+                                                           std::cos(elevation) * std::sin(azimuth), std::sin(elevation)));
+      }
+    }
+    cloud.width = static_cast<std::uint32_t>(ranges.size());
+    cloud.height = 2;
+    return cloud;
+  };
+  const auto rejected = [](const PointCloud& cloud, const FlyingPointFilterConfig& config) {
+    std::set<std::size_t> out;
+    for (std::size_t i = 0; i < cloud.size(); ++i) out.insert(i);
+    for (const std::size_t i : flying_point_filter_indices(cloud, config)) out.erase(i);
+    return out;
+  };
+  FlyingPointFilterConfig continued;
+  continued.keep_continued_surfaces = true;
+  const PointCloud oblique = scan_lines({5.0F, 5.0F, 5.0F, 5.0F, 10.0F, 9.8F, 9.65F, 9.55F, 9.52F, 9.5F, 9.5F});
+  EXPECT_EQ(rejected(oblique, {}), (std::set<std::size_t>{4, 4 + oblique.width}));
+  EXPECT_TRUE(rejected(oblique, continued).empty());
+  const PointCloud mixed = scan_lines({5.0F, 5.0F, 5.0F, 5.0F, 7.3F, 10.0F, 9.8F, 9.65F, 9.55F, 9.52F, 9.5F, 9.5F});
+  EXPECT_EQ(rejected(mixed, continued), (std::set<std::size_t>{4, 4 + mixed.width}));
+}
+
 // A wall the rays graze: its face y = 0.5 runs from x = 1 to 8 m beside the sensor, a far wall
 // stands at x = 20 m behind its end. Past x = 4.7 m the steps from one ray to the next along a scan
 // line exceed the 5 cm jump and lie within 10 deg of the rays, so the paper's pair test alone takes

@@ -749,10 +749,12 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
   NavigableEvaluationSettings settings;
   NavigableSpaceConfig config;
   settings.max_range = config.map.max_range;
-  std::map<std::string, double> meshed[2];
-  for (const bool sparse : {false, true}) {  // the 9 cm triangles alone, then everything
+  std::map<std::string, double> meshed[3];
+  for (const int run : {0, 1, 2}) {  // the 9 cm triangles alone, everything, everything after the paper's flying-point test
+    const bool sparse = run > 0;
     config.mesh_sparse_max_edge = sparse ? NavigableSpaceConfig{}.mesh_sparse_max_edge : 0.0;
     config.mesh_boundary_extension = sparse ? NavigableSpaceConfig{}.mesh_boundary_extension : 0.0;
+    config.flying_points.keep_continued_surfaces = run != 2;
     NavigableSpacePipeline pipeline(config);
     const NavigableSpaceUpdate update = pipeline.update(sim.scans[0].cloud);
     const NavigableEvaluation e = evaluate_navigable(update.result, sim.truth, {sim.scans[0].cloud}, settings);
@@ -760,7 +762,7 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
     EXPECT_LE(e.on_obstacle + e.over_nothing, 0.01);
     EXPECT_TRUE(e.bridging.empty()) << e.bridging.size() << " triangles bridge objects, e.g. " << e.bridging[0].first << " - "
                                     << e.bridging[0].second;
-    for (const ObstacleScore& o : e.obstacles) meshed[sparse ? 1 : 0][o.name] = o.within_distance;
+    for (const ObstacleScore& o : e.obstacles) meshed[run][o.name] = o.within_distance;
   }
   // Trees (canopies 15-20 m away) and the far cars: from next to nothing to most of their points.
   for (const std::string name : {"tree north 0", "tree south 0", "car north 1", "car south 1"}) {
@@ -782,6 +784,13 @@ TEST(NavigableSpaceAccuracy, StreetFarObjectsAreMeshedWithoutBridges) {
   for (const std::string name : {"building north 1", "building south 1", "car north 0", "car south 0", "car north 1", "car south 1",
                                  "pole north 0", "end wall west"}) {
     EXPECT_GE(meshed[1][name], 0.95) << name;
+  }
+  // The farthest car (25-28 m) and facade (21-30 m): the flying-point filter keeps their true returns
+  // beside an occluding edge (a door's reveal behind the facade's corner, the car's flank behind the
+  // nearer car), which the paper's test drops with the mixed returns (92.3 and 92.0 % after it).
+  for (const std::string name : {"car north 2", "building south 3"}) {
+    EXPECT_GE(meshed[1][name], 0.95) << name;
+    EXPECT_LT(meshed[2][name], 0.95) << name;
   }
 }
 
