@@ -169,6 +169,10 @@ struct NavigableSpaceResult {
   TraversabilityGrid grid;
   std::size_t num_obstacle_points = 0;   ///< Points of non-planar obstacle leaves triangulated (one per cell).
   std::size_t num_obstacle_patches = 0;  ///< Patches of planar obstacle leaves (walls, steep faces): one per group of their cells that free space separates.
+  /// Vertical faces in the mesh (two triangles each) where a navigable patch ends above a touching
+  /// one by more than max_step_height: a ramp's side above the floor beside it, whose points both
+  /// leaves' planes absorb.
+  std::size_t num_drop_faces = 0;
 };
 
 /// The buffers of one extraction (cells in octree order, leaves, the mesh's neighbourhoods), kept

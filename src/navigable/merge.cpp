@@ -350,9 +350,64 @@ void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vecto
   }
 }
 
+// The drops between the patches of touching navigable leaves, each pair once.
+void find_drops(const Merge& m, MergeResult& out) {
+  const auto& all = m.leaves.leaves;
+  std::vector<const Polygon3d*> patch_of(all.size(), nullptr);
+  for (const NavigableSpace& space : out.spaces)
+    for (std::size_t k = 0; k < space.leaves.size(); ++k)
+      if (space.patches[k].size() == 4) patch_of[static_cast<std::size_t>(space.leaves[k])] = &space.patches[k];
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (patch_of[i] == nullptr) continue;
+    for (const std::int32_t j : m.adjacent.of(i)) {
+      const auto k = static_cast<std::size_t>(j);
+      if (k <= i || patch_of[k] == nullptr) continue;
+      add_drop_faces(*patch_of[i], all[i].normal, all[i].offset, *patch_of[k], all[k].normal, all[k].offset, m.config.max_step_height, out.drops);
+    }
+  }
+}
+
 }  // namespace
 
-std::vector<NavigableSpace> merge_leaves(Leaves& leaves, const NavigableSpaceConfig& config) {
+void add_drop_faces(const Polygon3d& a, const Eigen::Vector3d& normal_a, double offset_a, const Polygon3d& b,
+                    const Eigen::Vector3d& normal_b, double offset_b, double max_step, std::vector<DropFace>& out) {
+  // 1. The side they share: a line x = at (axis 0) or y = at (axis 1), over [s0, s1] along it.
+  const double eps = 1e-9 * (1.0 + a[2].head<2>().cwiseAbs().maxCoeff());
+  int axis = -1;
+  double at = 0.0;
+  for (int d = 0; d < 2 && axis < 0; ++d) {
+    if (std::abs(a[2][d] - b[0][d]) <= eps) axis = d, at = a[2][d];
+    else if (std::abs(a[0][d] - b[2][d]) <= eps) axis = d, at = a[0][d];
+  }
+  if (axis < 0) return;
+  const int along = 1 - axis;
+  const double s0 = std::max(a[0][along], b[0][along]), s1 = std::min(a[2][along], b[2][along]);
+  if (s1 - s0 <= eps) return;
+  // 2. Along it the planes' height difference is linear: the parts where it exceeds the step.
+  const auto point = [&](double s) {
+    Eigen::Vector2d p;
+    p[axis] = at;
+    p[along] = s;
+    return p;
+  };
+  const auto height = [](const Eigen::Vector3d& n, double offset, const Eigen::Vector2d& p) { return plane_height(n, offset, p.x(), p.y()); };
+  const auto difference = [&](double s) { return height(normal_a, offset_a, point(s)) - height(normal_b, offset_b, point(s)); };
+  const double d0 = difference(s0), d1 = difference(s1);
+  for (const double sign : {1.0, -1.0}) {  // a above b, then b above a
+    const double e0 = sign * d0 - max_step, e1 = sign * d1 - max_step;
+    if (e0 <= 0.0 && e1 <= 0.0) continue;
+    const double cut = s0 + (s1 - s0) * e0 / (e0 - e1);  // where the drop is exactly the step
+    const double from = e0 > 0.0 ? s0 : cut, to = e1 > 0.0 ? s1 : cut;
+    // 3. The face from the upper plane down to the lower one.
+    const auto& [nu, ou] = sign > 0.0 ? std::pair(normal_a, offset_a) : std::pair(normal_b, offset_b);
+    const auto& [nl, ol] = sign > 0.0 ? std::pair(normal_b, offset_b) : std::pair(normal_a, offset_a);
+    const Eigen::Vector2d p = point(from), q = point(to);
+    out.push_back({Eigen::Vector3d(p.x(), p.y(), height(nu, ou, p)), Eigen::Vector3d(q.x(), q.y(), height(nu, ou, q)),
+                   Eigen::Vector3d(q.x(), q.y(), height(nl, ol, q)), Eigen::Vector3d(p.x(), p.y(), height(nl, ol, p))});
+  }
+}
+
+MergeResult merge_leaves(Leaves& leaves, const NavigableSpaceConfig& config) {
   Merge m(leaves, config);
   // 1. Algorithm 1: merge touching planar leaves whose cut polygons meet.
   unite_planar_leaves(m);
@@ -364,7 +419,10 @@ std::vector<NavigableSpace> merge_leaves(Leaves& leaves, const NavigableSpaceCon
   std::vector<NavigableSpace> spaces = form_spaces(m, patches, space_of_root);
   // 4. Final classes of all leaves.
   classify_leaves(m, patches, space_of_root, spaces);
-  return spaces;
+  // 5. The drops between touching navigable leaves.
+  MergeResult out{std::move(spaces), {}};
+  find_drops(m, out);
+  return out;
 }
 
 }  // namespace navigable_detail

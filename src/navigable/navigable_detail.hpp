@@ -167,10 +167,28 @@ class LeafIndex {
   std::vector<FlatTable<std::int32_t>> by_level_;  // per level, packed key -> leaf index or kSplit
 };
 
+/// A vertical face where a navigable patch ends above a touching one by more than the step height:
+/// the upper edge's two corners, then the lower edge's in reverse order (a quad).
+using DropFace = std::array<Eigen::Vector3d, 4>;
+
+/// What merge_leaves() finds.
+struct MergeResult {
+  std::vector<NavigableSpace> spaces;  ///< Ids 0.. by decreasing area, with their patches.
+  /// The drops between touching navigable leaves (a ramp's side above the floor beside it, whose
+  /// points the planes of both absorb): obstacles the robot can neither climb nor drive off.
+  std::vector<DropFace> drops;
+};
+
 /// Unions planar navigable leaves that connect (Algorithm 1), lets sparse leaves adopt the plane of
-/// a navigable neighbour they fit, forms spaces, and turns spaces below min_space_area into obstacles.
-/// Sets leaf.cls and leaf.space; returns the spaces (ids 0.. by decreasing area) with their patches.
-[[nodiscard]] std::vector<NavigableSpace> merge_leaves(Leaves& leaves, const NavigableSpaceConfig& config);
+/// a navigable neighbour they fit, forms spaces, turns spaces below min_space_area into obstacles,
+/// and finds the drops between the patches. Sets leaf.cls and leaf.space.
+[[nodiscard]] MergeResult merge_leaves(Leaves& leaves, const NavigableSpaceConfig& config);
+
+/// The drop faces on the side two touching patches (x-y rectangles on their planes, as leaf_patch()
+/// makes them) share, where one lies above the other by more than @p max_step; none when they
+/// share no side.
+void add_drop_faces(const Polygon3d& a, const Eigen::Vector3d& normal_a, double offset_a, const Polygon3d& b,
+                    const Eigen::Vector3d& normal_b, double offset_b, double max_step, std::vector<DropFace>& out);
 
 /// The traversability grid: free under the patches, occupied under obstacle cells between a step
 /// and the robot's height above the ground, unknown elsewhere.

@@ -361,6 +361,18 @@ TriangleMesh obstacle_mesh(const OccupancyMap& map, const Leaves& leaves, const 
   return mesh;
 }
 
+// The drops between navigable patches join the mesh, each quad as two triangles.
+void add_drops(const std::vector<navigable_detail::DropFace>& drops, NavigableSpaceResult& result) {
+  TriangleMesh& mesh = result.obstacle_mesh;
+  for (const navigable_detail::DropFace& face : drops) {
+    const auto first = static_cast<std::int32_t>(mesh.vertices.size());
+    mesh.vertices.insert(mesh.vertices.end(), face.begin(), face.end());
+    mesh.triangles.push_back({first, first + 1, first + 2});
+    mesh.triangles.push_back({first, first + 2, first + 3});
+  }
+  result.num_drop_faces = drops.size();
+}
+
 }  // namespace
 
 void NavigableSpaceConfig::validate() const {
@@ -479,7 +491,8 @@ NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const Navi
   timings["leaves"] = ms_since(stage);
   // 3. Algorithm 1: merge touching planar leaves into navigable spaces.
   stage = Clock::now();
-  result.spaces = navigable_detail::merge_leaves(leaves, config);
+  navigable_detail::MergeResult merged = navigable_detail::merge_leaves(leaves, config);
+  result.spaces = std::move(merged.spaces);
   timings["merge"] = ms_since(stage);
   // Spaces in the regions contract.
   stage = Clock::now();
@@ -491,6 +504,7 @@ NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const Navi
   // 4. Eq. 1: the obstacle mesh over the points of every other leaf.
   stage = Clock::now();
   result.obstacle_mesh = obstacle_mesh(map, leaves, config, buffers.mesh_scratch, result);
+  add_drops(merged.drops, result);
   timings["mesh"] = ms_since(stage);
   // 5. The 2D traversability grid.
   stage = Clock::now();

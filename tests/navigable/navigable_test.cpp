@@ -101,6 +101,57 @@ TEST(LeavesConnect, MergeRuleOnConstructedPairs) {
                              Eigen::Vector3d::UnitZ(), 0.11, config));
 }
 
+// A leaf's patch as leaf_patch() makes it: the x-y rectangle on the plane, CCW from above.
+Polygon3d patch_on(double x0, double y0, double x1, double y1, const Eigen::Vector3d& normal, double offset) {
+  Polygon3d patch;
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y0), Eigen::Vector2d(x1, y1), Eigen::Vector2d(x0, y1)})
+    patch.emplace_back(p.x(), p.y(), navigable_detail::plane_height(normal, offset, p.x(), p.y()));
+  return patch;
+}
+
+void expect_face(const navigable_detail::DropFace& face, const navigable_detail::DropFace& expected) {
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_LT((face[k] - expected[k]).norm(), 1e-9) << "corner " << k << ": " << face[k].transpose();
+}
+
+TEST(DropFaces, OnTheSharedSideWhereOnePatchIsAboveTheOtherByMoreThanAStep) {
+  using navigable_detail::add_drop_faces;
+  using navigable_detail::DropFace;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const Polygon3d top = patch_on(0.0, 0.0, 0.2, 0.2, up, 0.1);       // 10 cm above
+  const Polygon3d floor = patch_on(0.2, 0.05, 0.4, 0.3, up, 0.0);    // beside it, over part of its side
+  std::vector<DropFace> faces;
+  add_drop_faces(top, up, 0.1, floor, up, 0.0, 0.05, faces);
+  ASSERT_EQ(faces.size(), 1U);
+  expect_face(faces[0], {Eigen::Vector3d(0.2, 0.05, 0.1), Eigen::Vector3d(0.2, 0.2, 0.1), Eigen::Vector3d(0.2, 0.2, 0.0), Eigen::Vector3d(0.2, 0.05, 0.0)});
+  // Either order: the face runs from the upper patch down.
+  faces.clear();
+  add_drop_faces(floor, up, 0.0, top, up, 0.1, 0.05, faces);
+  ASSERT_EQ(faces.size(), 1U);
+  expect_face(faces[0], {Eigen::Vector3d(0.2, 0.05, 0.1), Eigen::Vector3d(0.2, 0.2, 0.1), Eigen::Vector3d(0.2, 0.2, 0.0), Eigen::Vector3d(0.2, 0.05, 0.0)});
+  // A 10 cm difference is within a 12 cm step limit.
+  faces.clear();
+  add_drop_faces(top, up, 0.1, floor, up, 0.0, 0.12, faces);
+  EXPECT_TRUE(faces.empty());
+  // A ramp's side (z = y / 2) above the floor: the face starts where the drop passes 5 cm.
+  const Eigen::Vector3d ramp_normal = Eigen::Vector3d(0.0, -0.5, 1.0).normalized();
+  const Polygon3d ramp = patch_on(0.0, 0.0, 0.2, 0.2, ramp_normal, 0.0);
+  const Polygon3d beside = patch_on(0.2, 0.0, 0.4, 0.2, up, 0.0);
+  add_drop_faces(ramp, ramp_normal, 0.0, beside, up, 0.0, 0.05, faces);
+  ASSERT_EQ(faces.size(), 1U);
+  expect_face(faces[0], {Eigen::Vector3d(0.2, 0.1, 0.05), Eigen::Vector3d(0.2, 0.2, 0.1), Eigen::Vector3d(0.2, 0.2, 0.0), Eigen::Vector3d(0.2, 0.1, 0.0)});
+  // Along y too: the floor in front of the top's side y = 0.2.
+  faces.clear();
+  add_drop_faces(top, up, 0.1, patch_on(0.1, 0.2, 0.3, 0.4, up, 0.0), up, 0.0, 0.05, faces);
+  ASSERT_EQ(faces.size(), 1U);
+  expect_face(faces[0], {Eigen::Vector3d(0.1, 0.2, 0.1), Eigen::Vector3d(0.2, 0.2, 0.1), Eigen::Vector3d(0.2, 0.2, 0.0), Eigen::Vector3d(0.1, 0.2, 0.0)});
+  // No shared side: a gap between them, one over the other, or touching at a corner only.
+  faces.clear();
+  add_drop_faces(top, up, 0.1, patch_on(0.25, 0.0, 0.4, 0.2, up, 0.0), up, 0.0, 0.05, faces);
+  add_drop_faces(top, up, 0.1, patch_on(0.0, 0.0, 0.2, 0.2, up, 0.0), up, 0.0, 0.05, faces);
+  add_drop_faces(top, up, 0.1, patch_on(0.2, 0.2, 0.4, 0.4, up, 0.0), up, 0.0, 0.05, faces);
+  EXPECT_TRUE(faces.empty());
+}
+
 bool inside_diametral_sphere(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   // Circumcentre of abc in its plane.
   const Eigen::Vector3d ab = b - a, ac = c - a, n = ab.cross(ac);
@@ -359,8 +410,8 @@ TEST(AddLineStrips, LongStripsFollowTheSpacingRuleAndTheirTest) {
 }
 
 // A constructed terrain seen from above: floor z = 0 for x < 0, then either a step of @p step
-// (with its riser) or a ramp of @p ramp_deg, both 3 m wide (y in [-1.5, 1.5]).
-PointCloud terrain(double step, double ramp_deg) {
+// (with its riser, unless @p riser is false) or a ramp of @p ramp_deg, both 3 m wide (y in [-1.5, 1.5]).
+PointCloud terrain(double step, double ramp_deg, bool riser = true) {
   PointCloud cloud;
   std::mt19937 rng(1);
   std::normal_distribution<double> noise(0.0, 0.003);
@@ -371,7 +422,7 @@ PointCloud terrain(double step, double ramp_deg) {
       else add(x, y, step + std::tan(ramp_deg * kDeg) * x);
     }
   }
-  for (double z = 0.0; z < step; z += 0.02)
+  for (double z = 0.0; riser && z < step; z += 0.02)
     for (double y = -1.5; y < 1.5; y += 0.02) add(0.0, y, z);
   cloud.sensor_pose = Eigen::Translation3d(-3.0, 0.0, 3.0) * Eigen::Isometry3d::Identity();
   cloud.set_unorganized();
@@ -403,6 +454,27 @@ TEST(NavigableSpace, ATallStepSeparatesTwoSpacesAndALowOneDoesNot) {
       EXPECT_EQ(*floor.begin(), *far.begin()) << "a " << step << " m step is within the limit";
     }
   }
+}
+
+// A step whose riser no ray saw: the floor's and the top's planar leaves touch, and the mesh gets
+// the vertical face between their patches along the step's edge; a step within the limit gets none.
+TEST(NavigableSpace, AStepBetweenTwoPatchesIsADropFaceInTheMesh) {
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceResult tall = pipeline.update(terrain(0.12, 0.0, false)).result;
+  ASSERT_GT(tall.num_drop_faces, 0U);
+  const TriangleMesh& mesh = tall.obstacle_mesh;
+  ASSERT_GE(mesh.vertices.size(), 4 * tall.num_drop_faces);
+  double length = 0.0;
+  for (std::size_t v = mesh.vertices.size() - 4 * tall.num_drop_faces; v < mesh.vertices.size(); v += 4) {
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_NEAR(mesh.vertices[v + k].x(), 0.0, 1e-9);
+      EXPECT_NEAR(mesh.vertices[v + k].z(), k < 2 ? 0.12 : 0.0, 0.01);
+    }
+    length += std::abs(mesh.vertices[v + 1].y() - mesh.vertices[v].y());
+  }
+  EXPECT_GE(length, 0.9 * 3.0) << "the faces run along the step's 3 m edge";
+  NavigableSpacePipeline low;
+  EXPECT_EQ(low.update(terrain(0.03, 0.0, false)).result.num_drop_faces, 0U);
 }
 
 // The leaves must partition the map's cells whatever the top-leaf size, also where a top leaf is
@@ -733,7 +805,9 @@ void expect_scene_accuracy(SceneKind scene, SensorKind sensor, double min_covera
 
 // The platform's side (59 points) is mostly the rims of its 5 cm cells: meshed once the mesh's
 // boundary edges reach the outline the cells sample (94.9 % with the edges at the cell means).
-TEST(NavigableSpaceAccuracy, Mixed) { expect_scene_accuracy(SceneKind::kMixed, SensorKind::kSpinningLidar, 0.95, {"platform"}); }
+// Where the ramp is low, its side's points (141 in all) lie in the planar leaves of the ramp and
+// the floor beside it: the drop faces between their patches mesh them (85.8 % without).
+TEST(NavigableSpaceAccuracy, Mixed) { expect_scene_accuracy(SceneKind::kMixed, SensorKind::kSpinningLidar, 0.95, {"platform", "ramp"}); }
 // The shelf board (53 points) is seen at a grazing angle: its front corners are cells with a point
 // or two that no triangle holds, meshed by their strips (90.6 % without).
 TEST(NavigableSpaceAccuracy, Room) { expect_scene_accuracy(SceneKind::kRoom, SensorKind::kSpinningLidar, 0.95, {"shelf board 0"}); }
