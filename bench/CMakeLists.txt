@@ -16,7 +16,7 @@ endif()
 
 # The obstacle-mesh peer (CGAL's advancing-front reconstruction) is compiled into the navigable bench.
 if(TARGET planemap_navigable_bench)
-  target_link_libraries(planemap_navigable_bench PRIVATE CGAL::CGAL)
+  target_link_libraries(planemap_navigable_bench PRIVATE CGAL::CGAL nanoflann::nanoflann)
 endif()
 
 # PCL peer of the planar-region pipeline (normals + RegionGrowing + ConvexHull), benchmarks and

@@ -3,11 +3,14 @@
 //
 //   build/ci/bench/planemap_navigable_bench --benchmark_min_time=2s     (Google Benchmark, medians)
 //   build/ci/bench/planemap_navigable_bench --accuracy                    (prints the accuracy table)
-//   build/ci/bench/planemap_navigable_bench --mesh-peer                   (obstacle mesh vs CGAL Delaunay and advancing front)
+//   build/ci/bench/planemap_navigable_bench --mesh-peer                   (obstacle mesh vs CGAL Delaunay, advancing front, PCL GP3)
 
 #include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <benchmark/benchmark.h>
+#include <nanoflann.hpp>
+
+#include <Eigen/Eigenvalues>
 
 #include <chrono>
 #include <cmath>
@@ -17,6 +20,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <random>
 #include <set>
 #include <sys/resource.h>
 #include <algorithm>
@@ -109,18 +113,107 @@ std::set<std::array<std::int32_t, 3>> triangle_set(const TriangleMesh& mesh) {
 // projection triangulation (9 cm search radius, the tutorial's other parameters).
 struct Scored {
   double ms = NAN;
-  double within = NAN;  // meshed_fraction
+  double within = NAN;        // meshed_fraction: the objects' observed points within 2 cm of the mesh
+  double on_truth = NAN;      // the mesh's area within 2 cm of a true surface
+  double median_cm = NAN;     // ... and the median distance of its area to one [cm]
 };
+
+// The true surfaces of a scene as seen from its first scan's pose: the same scan without range
+// noise, dropouts or flying points, every point on a true surface. A point's distance to them is
+// its distance to the plane of its 12 nearest such points (to the nearest one where they do not
+// span a plane: a single scan line).
+class TrueSurfaces {
+ public:
+  explicit TrueSurfaces(const Scene& scene) {
+    SimulationConfig config;
+    config.scene = scene.kind;
+    config.sensor = scene.sensor;
+    config.range_noise_sigma = 0.0;
+    config.dropout_probability = 0.0;
+    config.flying_point_probability = 0.0;
+    const PointCloud cloud = simulate(config).scans[0].cloud;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (cloud.points[i].allFinite() && cloud.label[i] >= 0) points_.push_back(cloud.world_point(i));
+    tree_.buildIndex();
+  }
+  TrueSurfaces(const TrueSurfaces&) = delete;  // the tree refers to its own members
+  TrueSurfaces& operator=(const TrueSurfaces&) = delete;
+
+  [[nodiscard]] double distance(const Eigen::Vector3d& p) const {
+    constexpr std::size_t kNeighbours = 12;
+    std::array<unsigned int, kNeighbours> index{};
+    std::array<double, kNeighbours> d2{};
+    const std::size_t n = tree_.knnSearch(p.data(), kNeighbours, index.data(), d2.data());
+    if (n == 0) return INFINITY;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < n; ++k) mean += points_[index[k]];
+    mean /= static_cast<double>(n);
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (std::size_t k = 0; k < n; ++k) scatter += (points_[index[k]] - mean) * (points_[index[k]] - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+    if (n < 3 || eigen.eigenvalues()(1) < 1e-4 * eigen.eigenvalues()(2)) return std::sqrt(d2[0]);
+    return std::abs(eigen.eigenvectors().col(0).dot(p - mean));
+  }
+
+ private:
+  struct Adaptor {
+    const std::vector<Eigen::Vector3d>* points;
+    [[nodiscard]] std::size_t kdtree_get_point_count() const { return points->size(); }
+    [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*points)[i](static_cast<int>(dim)); }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const { return false; }
+  };
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>, Adaptor, 3>;
+  std::vector<Eigen::Vector3d> points_;
+  Adaptor adaptor_{&points_};
+  Tree tree_{3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)};
+};
+
+// The mesh's area against the true surfaces: uniform samples on each triangle, one per
+// 5 cm x 5 cm of its area and at least one (a fixed seed), each weighted by its share of the area.
+void score_against_truth(const TriangleMesh& mesh, const TrueSurfaces& truth, Scored& out) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<std::pair<double, double>> distance_area;  // (distance, area)
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3d& b = mesh.vertices[static_cast<std::size_t>(t[1])];
+    const Eigen::Vector3d& c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    if (!(area > 0.0)) continue;
+    const auto samples = static_cast<std::size_t>(std::max(1.0, std::ceil(area / (0.05 * 0.05))));
+    for (std::size_t k = 0; k < samples; ++k) {
+      double u = unit(rng), v = unit(rng);
+      if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
+      distance_area.emplace_back(truth.distance(a + u * (b - a) + v * (c - a)), area / static_cast<double>(samples));
+    }
+  }
+  if (distance_area.empty()) return;
+  std::sort(distance_area.begin(), distance_area.end());
+  double total = 0.0, near = 0.0;
+  for (const auto& [d, w] : distance_area) total += w, near += d <= 0.02 ? w : 0.0;
+  double half = 0.0;
+  for (const auto& [d, w] : distance_area) {
+    half += w;
+    if (half >= 0.5 * total) {
+      out.median_cm = 100.0 * d;
+      break;
+    }
+  }
+  out.on_truth = near / total;
+}
 
 // Times @p mesher and scores @p result with the mesh it returns in place of the pipeline's.
 template <typename Mesher>
-Scored timed_and_scored(NavigableSpaceResult result, const Simulation& sim, Mesher&& mesher) {
+Scored timed_and_scored(NavigableSpaceResult result, const Simulation& sim, const TrueSurfaces& truth, Mesher&& mesher) {
   const auto start = std::chrono::steady_clock::now();
   result.obstacle_mesh = mesher();
   const double ms = ms_since(start);
   NavigableEvaluationSettings settings;
   settings.max_range = g_config.map.max_range;
-  return {ms, meshed_fraction(evaluate_navigable(result, sim.truth, {sim.scans[0].cloud}, settings))};
+  Scored scored{ms, meshed_fraction(evaluate_navigable(result, sim.truth, {sim.scans[0].cloud}, settings))};
+  score_against_truth(result.obstacle_mesh, truth, scored);
+  return scored;
 }
 
 // The mesh of @p triangulated (on the first vertices of @p pipeline_mesh) plus the pipeline's patches.
@@ -133,19 +226,22 @@ TriangleMesh with_patches(TriangleMesh triangulated, const TriangleMesh& pipelin
 }
 
 void print_mesh_comparison() {
-  std::printf("%-7s %8s %7s | %9s %9s | %9s %9s %8s | %9s %9s | %9s %9s\n", "scene", "obstacle", "meshed", "ours ms", "within", "DT ms",
-              "within", "same", "AFSR ms", "within", "GP3 ms", "within");
+  std::printf("Per mesher: time [ms], the objects' observed points within 2 cm of the mesh, the mesh's area within 2 cm of a true\n"
+              "surface and the median distance of its area to one [cm].\n");
+  std::printf("%-7s %8s %7s | %28s | %28s %8s | %28s | %28s\n", "scene", "obstacle", "meshed", "ours", "CGAL Delaunay (DT)", "same",
+              "CGAL advancing front (AFSR)", "PCL greedy projection (GP3)");
   for (const auto& [name, scene] : scenes()) {
     const Simulation sim = simulate_scene(scene);
+    const TrueSurfaces truth(scene);
     NavigableSpacePipeline pipeline(g_config);
     const NavigableSpaceResult result = pipeline.update(sim.scans[0].cloud).result;
-    const Scored ours = timed_and_scored(result, sim, [&] { return result.obstacle_mesh; });
+    Scored ours = timed_and_scored(result, sim, truth, [&] { return result.obstacle_mesh; });
     // The non-planar leaves' points, what the triangulation gets (the planar ones are patches),
     // meshed by CGAL's Delaunay triangulation: the same triangles?
     const std::vector<Eigen::Vector3d> meshed(result.obstacle_mesh.vertices.begin(),
                                               result.obstacle_mesh.vertices.begin() + static_cast<std::ptrdiff_t>(result.num_obstacle_points));
     TriangleMesh delaunay;
-    const Scored dt = timed_and_scored(result, sim, [&] {
+    const Scored dt = timed_and_scored(result, sim, truth, [&] {
       delaunay = delaunay_surface_mesh(meshed, g_config.mesh_max_edge, g_config.mesh_min_angle_deg);
       return with_patches(delaunay, result.obstacle_mesh);
     });
@@ -153,14 +249,19 @@ void print_mesh_comparison() {
     std::size_t same = 0;
     for (const auto& t : a) same += b.count(t);
     // The peers, on all obstacle points.
-    const Scored afsr = timed_and_scored(result, sim, [&] { return advancing_front(result.obstacle_points); });
+    const Scored afsr = timed_and_scored(result, sim, truth, [&] { return advancing_front(result.obstacle_points); });
     Scored gp3;
 #if defined(PLANEMAP_HAVE_PCL)
-    gp3 = timed_and_scored(result, sim, [&] { return planemap_bench::pcl_greedy_projection(result.obstacle_points); });
+    gp3 = timed_and_scored(result, sim, truth, [&] { return planemap_bench::pcl_greedy_projection(result.obstacle_points); });
 #endif
-    std::printf("%-7s %8zu %7zu | %9.1f %8.2f%% | %9.1f %8.2f%% %3zu/%zu/%zu | %9.1f %8.2f%% | %9.1f %8.2f%%\n", name.c_str(),
-                result.obstacle_points.size(), meshed.size(), result.document.timings_ms.at("mesh"), 100 * ours.within, dt.ms, 100 * dt.within,
-                same, a.size(), b.size(), afsr.ms, 100 * afsr.within, gp3.ms, 100 * gp3.within);
+    const auto cells = [](const Scored& m) {
+      char text[64];
+      std::snprintf(text, sizeof text, "%7.1f %6.2f%% %6.2f%% %4.1f", m.ms, 100 * m.within, 100 * m.on_truth, m.median_cm);
+      return std::string(text);
+    };
+    ours.ms = result.document.timings_ms.at("mesh");
+    std::printf("%-7s %8zu %7zu | %28s | %28s %zu/%zu/%zu | %28s | %28s\n", name.c_str(), result.obstacle_points.size(), meshed.size(),
+                cells(ours).c_str(), cells(dt).c_str(), same, a.size(), b.size(), cells(afsr).c_str(), cells(gp3).c_str());
   }
 }
 
