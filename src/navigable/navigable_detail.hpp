@@ -191,9 +191,11 @@ void add_drop_faces(const Polygon3d& a, const Eigen::Vector3d& normal_a, double 
                     const Eigen::Vector3d& normal_b, double offset_b, double max_step, std::vector<DropFace>& out);
 
 /// The traversability grid: free under the patches, occupied under obstacle cells between a step
-/// and the robot's height above the ground, unknown elsewhere.
+/// and the robot's height above the ground and on either side of each drop's upper edge, unknown
+/// elsewhere.
 /// @throws InvalidArgument when the grid would exceed 4e8 cells.
-[[nodiscard]] TraversabilityGrid build_grid(const Leaves& leaves, const std::vector<NavigableSpace>& spaces, const NavigableSpaceConfig& config);
+[[nodiscard]] TraversabilityGrid build_grid(const Leaves& leaves, const std::vector<NavigableSpace>& spaces, const std::vector<DropFace>& drops,
+                                            const NavigableSpaceConfig& config);
 
 /// The heights of obstacle cells per x-y column of map cells.
 class ObstacleColumns {

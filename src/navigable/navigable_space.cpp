@@ -508,7 +508,7 @@ NavigableSpaceResult extract_navigable_space(const OccupancyMap& map, const Navi
   timings["mesh"] = ms_since(stage);
   // 5. The 2D traversability grid.
   stage = Clock::now();
-  result.grid = navigable_detail::build_grid(leaves, result.spaces, config);
+  result.grid = navigable_detail::build_grid(leaves, result.spaces, merged.drops, config);
   timings["grid"] = ms_since(stage);
   result.leaves = leaves.leaves;  // a copy: the workspace keeps its buffer
   timings["total"] = ms_since(start);

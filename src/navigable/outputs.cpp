@@ -75,7 +75,8 @@ class GroundHeights {
 
 }  // namespace
 
-TraversabilityGrid build_grid(const Leaves& leaves, const std::vector<NavigableSpace>& spaces, const NavigableSpaceConfig& config) {
+TraversabilityGrid build_grid(const Leaves& leaves, const std::vector<NavigableSpace>& spaces, const std::vector<DropFace>& drops,
+                              const NavigableSpaceConfig& config) {
   TraversabilityGrid grid;
   grid.resolution = config.grid_resolution;
   if (leaves.cells.empty()) return grid;
@@ -136,6 +137,23 @@ TraversabilityGrid build_grid(const Leaves& leaves, const std::vector<NavigableS
       const double base = std::isfinite(surface[g]) ? surface[g] : (ground.any() ? ground.at(x, y) : lowest_obstacle);
       const double above = cell.mean.z() - base;
       if (above > config.max_step_height && above < config.robot_height) grid.cells[g] = TraversabilityGrid::kOccupied;
+    }
+  }
+  // 4. Occupied: the drops between patches (a ramp's low side, which no obstacle cell marks), in the
+  //    cells on either side of their upper edge: the robot may neither climb nor drive off there.
+  const double step = 0.5 * grid.resolution;
+  for (const DropFace& face : drops) {
+    const Eigen::Vector2d from = face[0].head<2>(), along = face[1].head<2>() - from;
+    const double length = along.norm();
+    if (!(length > 0.0)) continue;
+    const Eigen::Vector2d across = 0.25 * grid.resolution * Eigen::Vector2d(-along.y(), along.x()) / length;
+    const auto samples = static_cast<int>(std::ceil(length / step));
+    for (int k = 0; k <= samples; ++k) {
+      const Eigen::Vector2d p = from + along * (static_cast<double>(k) / samples);
+      for (const Eigen::Vector2d& q : {Eigen::Vector2d(p + across), Eigen::Vector2d(p - across)}) {
+        grid.cells[static_cast<std::size_t>(row(q.y())) * static_cast<std::size_t>(grid.width) + static_cast<std::size_t>(column(q.x()))] =
+            TraversabilityGrid::kOccupied;
+      }
     }
   }
   return grid;

@@ -457,7 +457,8 @@ TEST(NavigableSpace, ATallStepSeparatesTwoSpacesAndALowOneDoesNot) {
 }
 
 // A step whose riser no ray saw: the floor's and the top's planar leaves touch, and the mesh gets
-// the vertical face between their patches along the step's edge; a step within the limit gets none.
+// the vertical face between their patches along the step's edge, the grid occupied cells there;
+// a step within the limit gets neither.
 TEST(NavigableSpace, AStepBetweenTwoPatchesIsADropFaceInTheMesh) {
   NavigableSpacePipeline pipeline;
   const NavigableSpaceResult tall = pipeline.update(terrain(0.12, 0.0, false)).result;
@@ -473,8 +474,23 @@ TEST(NavigableSpace, AStepBetweenTwoPatchesIsADropFaceInTheMesh) {
     length += std::abs(mesh.vertices[v + 1].y() - mesh.vertices[v].y());
   }
   EXPECT_GE(length, 0.9 * 3.0) << "the faces run along the step's 3 m edge";
+  // The grid: occupied either side of the edge (no obstacle cell marks it), free away from it.
+  const TraversabilityGrid& grid = tall.grid;
+  const auto cell = [&](double x, double y) {
+    const auto column = static_cast<int>(std::floor((x - grid.origin.x()) / grid.resolution));
+    const auto row = static_cast<int>(std::floor((y - grid.origin.y()) / grid.resolution));
+    return grid.cells[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid.width) + static_cast<std::size_t>(column)];
+  };
+  std::size_t blocked = 0, rows = 0;
+  for (double y = -1.2; y <= 1.2; y += grid.resolution, ++rows)
+    blocked += cell(-0.25 * grid.resolution, y) == TraversabilityGrid::kOccupied && cell(0.25 * grid.resolution, y) == TraversabilityGrid::kOccupied;
+  EXPECT_GE(blocked, rows * 9 / 10);
+  EXPECT_EQ(cell(-1.0, 0.0), TraversabilityGrid::kFree);
+  EXPECT_EQ(cell(1.0, 0.0), TraversabilityGrid::kFree);
   NavigableSpacePipeline low;
-  EXPECT_EQ(low.update(terrain(0.03, 0.0, false)).result.num_drop_faces, 0U);
+  const NavigableSpaceResult within = low.update(terrain(0.03, 0.0, false)).result;
+  EXPECT_EQ(within.num_drop_faces, 0U);
+  EXPECT_EQ(std::count(within.grid.cells.begin(), within.grid.cells.end(), TraversabilityGrid::kOccupied), 0);
 }
 
 // The leaves must partition the map's cells whatever the top-leaf size, also where a top leaf is
