@@ -57,8 +57,9 @@ class FlyingPointFilterConfig:
     surface_max_step_ratio : float
         Organized clouds: consecutive range steps of such a run differ by at most this factor, >= 1.
     keep_continued_surfaces : bool
-        Organized clouds: the farther point of a jump pair is kept when its next neighbour beyond it
-        on the same line lies within ``min_depth_jump`` of it (a true return beside an occluding
+        Organized clouds: the farther point of a jump pair is kept when the surface goes on beyond
+        it along the same line: its next neighbour lies within ``min_depth_jump`` of it, or the two
+        range steps beyond it are steady within a factor of 2 (a true return beside an occluding
         edge); off: the paper's test.
     """
 

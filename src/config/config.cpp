@@ -57,7 +57,8 @@ void visit(Visitor& v, FiltersSection& s) {
   v.field("flying_surface_max_step_ratio", s.c.flying_points.surface_max_step_ratio,
           "steady steps: consecutive range steps of such a run differ by at most this factor");
   v.field("flying_keep_continued_surfaces", s.c.flying_points.keep_continued_surfaces,
-          "keep the farther point of a jump pair when the next point beyond it lies within the jump (a true return beside an edge)");
+          "keep the farther point of a jump pair when the surface goes on beyond it (the next point within the jump, or two "
+          "steady steps): a true return beside an occluding edge");
   v.field("self_filter_bodies", s.c.self_filter.bodies,
           "robot self-filter: points inside these are removed; a list of {shape: box | sphere | capsule | cylinder, "
           "xyz: [m], rpy_deg: [roll, pitch, yaw], half_extents: [m] (box), radius: m, half_length: m (capsule, cylinder: "
@@ -155,7 +156,8 @@ void visit(Visitor& v, NavigableSpaceConfig& c) {
   v.field("flying_max_angle_deg", c.flying_points.max_angle_deg, "segment-to-ray angle under which a pair is in line [deg]");
   v.field("flying_min_depth_jump", c.flying_points.min_depth_jump, "range difference that makes a jump [m]");
   v.field("flying_keep_continued_surfaces", c.flying_points.keep_continued_surfaces,
-          "keep the farther point of a jump pair when the next point beyond it lies within the jump (a true return beside an edge)");
+          "keep the farther point of a jump pair when the surface goes on beyond it (the next point within the jump, or two "
+          "steady steps): a true return beside an occluding edge");
   v.field("leaf_levels", c.leaf_levels, "top leaves are 2^leaf_levels cells wide");
   v.field("max_plane_mse", c.max_plane_mse, "sigma of eq. 3: planar leaves have a smaller MSE [m^2]");
   v.field("max_cell_distance", c.max_cell_distance, "planar leaves also have every cell mean this close to the plane [m]");
