@@ -27,7 +27,8 @@ void print_navigable_summary(const NavigableSpaceResult& result, std::size_t sca
     unknown += leaf.cls == LeafClass::kUnknown ? 1 : 0;
   }
   std::cout << "navigable space: " << result.spaces.size() << " spaces, " << area << " m^2 of patches; obstacle mesh "
-            << result.obstacle_mesh.triangles.size() << " triangles over " << result.num_obstacle_points << " points; leaves "
+            << result.obstacle_mesh.triangles.size() << " triangles over " << result.num_obstacle_points << " points, "
+            << result.num_drop_faces << " drop faces; leaves "
             << result.leaves.size() << " (" << obstacles << " obstacle, " << unknown << " unknown); from " << scans << " scan(s) / "
             << points << " points\n  timings (last scan, ms):";
   for (const auto& [stage, ms] : result.document.timings_ms) std::cout << " " << stage << " " << ms;
