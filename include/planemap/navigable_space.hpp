@@ -171,7 +171,7 @@ struct NavigableSpaceResult {
   std::size_t num_obstacle_patches = 0;  ///< Patches of planar obstacle leaves (walls, steep faces): one per group of their cells that free space separates.
   /// Vertical faces in the mesh (two triangles each) where a navigable patch ends above a touching
   /// one by more than max_step_height: a ramp's side above the floor beside it, whose points both
-  /// leaves' planes absorb.
+  /// leaves' planes absorb. Their quads are the mesh's last 4 x num_drop_faces vertices.
   std::size_t num_drop_faces = 0;
 };
 

@@ -350,7 +350,26 @@ void classify_leaves(Merge& m, std::vector<Polygon3d>& patches, const std::vecto
   }
 }
 
-// The drops between the patches of touching navigable leaves, each pair once.
+// Whether leaf i has a cell within two cells of the segment p-q, which runs along a boundary
+// between map cells (a sparse leaf's cells lie a cell or two apart).
+bool has_cell_beside(const Leaves& leaves, std::size_t i, const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+  constexpr int kSlack = 2;
+  const double r = leaves.resolution;
+  const int axis = std::abs(p.x() - q.x()) < std::abs(p.y() - q.y()) ? 0 : 1;  // the line is x = const (0) or y = const (1)
+  const int along = 1 - axis;
+  const auto line = static_cast<int>(std::lround(p[axis] / r));
+  const auto lo = static_cast<int>(std::floor(std::min(p[along], q[along]) / r + 1e-9));
+  const auto hi = static_cast<int>(std::ceil(std::max(p[along], q[along]) / r - 1e-9));
+  for (std::uint32_t c = leaves.cell_begin[i]; c < leaves.cell_end[i]; ++c) {
+    const Eigen::Vector3i& key = leaves.cells[c].key;
+    if (key[axis] >= line - kSlack && key[axis] < line + kSlack && key[along] >= lo - kSlack && key[along] < hi + kSlack) return true;
+  }
+  return false;
+}
+
+// The drops between the patches of touching navigable leaves, each pair once, where both leaves
+// have cells along the drop (a patch is the bounding box of its leaf's cells, which may reach past
+// them: under a ramp, for a floor leaf with a few cells at the ramp's foot).
 void find_drops(const Merge& m, MergeResult& out) {
   const auto& all = m.leaves.leaves;
   std::vector<const Polygon3d*> patch_of(all.size(), nullptr);
@@ -362,7 +381,13 @@ void find_drops(const Merge& m, MergeResult& out) {
     for (const std::int32_t j : m.adjacent.of(i)) {
       const auto k = static_cast<std::size_t>(j);
       if (k <= i || patch_of[k] == nullptr) continue;
+      const std::size_t first = out.drops.size();
       add_drop_faces(*patch_of[i], all[i].normal, all[i].offset, *patch_of[k], all[k].normal, all[k].offset, m.config.max_step_height, out.drops);
+      const auto observed = [&](const DropFace& face) {
+        return has_cell_beside(m.leaves, i, face[0].head<2>(), face[1].head<2>()) &&
+               has_cell_beside(m.leaves, k, face[0].head<2>(), face[1].head<2>());
+      };
+      out.drops.erase(std::partition(out.drops.begin() + static_cast<std::ptrdiff_t>(first), out.drops.end(), observed), out.drops.end());
     }
   }
 }

@@ -493,6 +493,25 @@ TEST(NavigableSpace, AStepBetweenTwoPatchesIsADropFaceInTheMesh) {
   EXPECT_EQ(std::count(within.grid.cells.begin(), within.grid.cells.end(), TraversabilityGrid::kOccupied), 0);
 }
 
+// The mixed scene's drops lie along the outline of the ramp and platform (x in [0, 3], y in [-2,
+// -0.8]), not inside: a patch is the bounding box of its leaf's cells, and the floor's 1.6 m leaf,
+// which holds a few cells at the ramp's foot, has one that reaches under the ramp; a face is kept
+// only where both leaves have cells beside it (one stood 55 cm inside the ramp without that).
+TEST(NavigableSpace, DropFacesLieOnTheOutlineOfTheRampAndPlatform) {
+  SimulationConfig sim_config;
+  sim_config.scene = SceneKind::kMixed;
+  const Simulation sim = simulate(sim_config);
+  NavigableSpacePipeline pipeline;
+  const NavigableSpaceResult result = pipeline.update(sim.scans[0].cloud).result;
+  ASSERT_GE(result.num_drop_faces, 5U);
+  const auto& vertices = result.obstacle_mesh.vertices;
+  for (std::size_t v = vertices.size() - 4 * result.num_drop_faces; v < vertices.size(); ++v) {
+    const Eigen::Vector3d& p = vertices[v];
+    const double to_outline = std::min({std::abs(p.y() + 0.8), std::abs(p.y() + 2.0), std::abs(p.x()), std::abs(p.x() - 3.0)});
+    EXPECT_LE(to_outline, 0.06) << "drop face corner " << p.transpose();
+  }
+}
+
 // The leaves must partition the map's cells whatever the top-leaf size, also where a top leaf is
 // smaller than the map's storage blocks (the cells arrive in Morton order, not block by block).
 TEST(NavigableSpace, LeavesPartitionTheMapsCellsAtEveryTopLeafSize) {
