@@ -8,7 +8,6 @@
 #include <CGAL/Advancing_front_surface_reconstruction.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <benchmark/benchmark.h>
-#include <nanoflann.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -33,6 +32,7 @@
 #include "planemap/navigable_evaluation.hpp"
 #include "planemap/navigable_space.hpp"
 #include "planemap/simulate.hpp"
+#include "point_kd_tree.hpp"
 
 namespace {
 
@@ -156,17 +156,9 @@ class TrueSurfaces {
   }
 
  private:
-  struct Adaptor {
-    const std::vector<Eigen::Vector3d>* points;
-    [[nodiscard]] std::size_t kdtree_get_point_count() const { return points->size(); }
-    [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t dim) const { return (*points)[i](static_cast<int>(dim)); }
-    template <class Box>
-    bool kdtree_get_bbox(Box&) const { return false; }
-  };
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>, Adaptor, 3>;
   std::vector<Eigen::Vector3d> points_;
-  Adaptor adaptor_{&points_};
-  Tree tree_{3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)};
+  bench::PointsAdaptor adaptor_{&points_};
+  bench::PointKdTree tree_{3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)};
 };
 
 // The mesh's area against the true surfaces: uniform samples on each triangle, one per

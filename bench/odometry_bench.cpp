@@ -21,12 +21,11 @@
 #include <string>
 #include <vector>
 
-#include <nanoflann.hpp>
-
 #include "planemap/io.hpp"
 #include "planemap/odometry.hpp"
 #include "planemap/poses.hpp"
 #include "planemap/simulate.hpp"
+#include "point_kd_tree.hpp"
 
 namespace {
 
@@ -92,14 +91,6 @@ struct Residual {
   double within_10cm_percent = 0.0;
 };
 
-struct CloudAdaptor {
-  const std::vector<Eigen::Vector3d>& points;
-  [[nodiscard]] std::size_t kdtree_get_point_count() const { return points.size(); }
-  [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i](static_cast<int>(dim)); }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
-};
-
 std::vector<Eigen::Vector3d> usable_points(const PointCloud& cloud) {
   std::vector<Eigen::Vector3d> points;
   for (const Eigen::Vector3f& p : cloud.points) {
@@ -110,9 +101,8 @@ std::vector<Eigen::Vector3d> usable_points(const PointCloud& cloud) {
 
 Residual residual(const PointCloud& scan, const PointCloud& previous, const Eigen::Isometry3d& T_previous_scan) {
   const std::vector<Eigen::Vector3d> reference = usable_points(previous);
-  const CloudAdaptor adaptor{reference};
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor, 3>;
-  Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  const bench::PointsAdaptor adaptor{&reference};
+  bench::PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   tree.buildIndex();
   std::vector<double> distances;
   for (const Eigen::Vector3d& p : voxel_downsample(usable_points(scan), 0.5)) {
