@@ -91,6 +91,8 @@ std::vector<std::vector<int>> chain_rings(const AlphaBoundary& boundary) {
   return rings;
 }
 
+bool lower(const Vec2& a, const Vec2& b) noexcept { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); }
+
 }  // namespace
 
 std::vector<Polygon2> assemble_polygons(const AlphaBoundary& boundary) {
@@ -100,6 +102,9 @@ std::vector<Polygon2> assemble_polygons(const AlphaBoundary& boundary) {
     Ring2 ring;
     ring.reserve(indices.size());
     for (const int i : indices) ring.push_back(boundary.vertices[static_cast<std::size_t>(i)]);
+    // Start at the lowest vertex: simplification anchors there, and the triangulation's face order
+    // (which changes with the points triangulated) must not move the result.
+    std::rotate(ring.begin(), std::min_element(ring.begin(), ring.end(), lower), ring.end());
     // Interior on the left of every edge: outer boundaries come out CCW, holes CW.
     if (signed_area(ring) > 0.0) {
       polygons.push_back(Polygon2{std::move(ring), {}});
@@ -107,6 +112,10 @@ std::vector<Polygon2> assemble_polygons(const AlphaBoundary& boundary) {
       holes.push_back(std::move(ring));
     }
   }
+  // Rings in order of their lowest vertices, for the same reason.
+  const auto by_start = [](const Ring2& a, const Ring2& b) { return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(), lower); };
+  std::sort(holes.begin(), holes.end(), by_start);
+  std::sort(polygons.begin(), polygons.end(), [&](const Polygon2& a, const Polygon2& b) { return by_start(a.outer, b.outer); });
   for (Ring2& hole : holes) {
     // The midpoint of a hole edge lies strictly inside the outer rings around the hole (it is on
     // no other boundary); the smallest such ring is the hole's own (islands nest inside holes).

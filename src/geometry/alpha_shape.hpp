@@ -23,8 +23,16 @@ struct AlphaBoundary {
 [[nodiscard]] AlphaBoundary regularized_alpha_boundary(const std::vector<Eigen::Vector2d>& points,
                                                        double squared_radius, bool use_alpha_shape_2);
 
+/// The points of @p points that the regularized alpha shape of radius @p alpha_radius needs: its
+/// boundary edges are exactly those of all of @p points (alpha_support.cpp says why). Keeps every
+/// point within about alpha_radius of a gap in the points and one per cell of 0.7 alpha_radius
+/// deeper inside; all of @p points when they are fewer than 512 or spread too thinly for the grid.
+[[nodiscard]] std::vector<Eigen::Vector2d> alpha_shape_support(const std::vector<Eigen::Vector2d>& points,
+                                                               double alpha_radius);
+
 /// Chains boundary edges into closed rings and groups them into polygons: CCW rings are outer
-/// boundaries, CW rings holes of the smallest outer ring that encloses them.
+/// boundaries, CW rings holes of the smallest outer ring that encloses them. Each ring starts at
+/// its lowest vertex (smallest x, then y), whatever the order of the edges.
 [[nodiscard]] std::vector<Polygon2> assemble_polygons(const AlphaBoundary& boundary);
 
 }  // namespace planemap::geometry::detail

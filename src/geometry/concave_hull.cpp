@@ -78,8 +78,10 @@ ConcaveHullResult compute_concave_hull(const std::vector<Eigen::Vector2d>& point
   if (centred.size() < 3) return result;
   const Eigen::Vector2d centre = bounding_box_centre(centred);
   for (Eigen::Vector2d& p : centred) p -= centre;
+  // Only the points the shape needs are triangulated: the same boundary from a fraction of a
+  // dense region's points.
   const detail::AlphaBoundary boundary =
-      detail::regularized_alpha_boundary(centred, cgal_alpha(settings.alpha_radius),
+      detail::regularized_alpha_boundary(detail::alpha_shape_support(centred, settings.alpha_radius), cgal_alpha(settings.alpha_radius),
                                          settings.method == AlphaShapeMethod::kCgalAlphaShape2);
   std::vector<Polygon2> components = detail::assemble_polygons(boundary);
   for (Polygon2& component : components) translate(component, centre);

@@ -105,54 +105,39 @@ void add_samples(const FlatNode& node, bool rim, const RimExtent& rim_extent, st
   }
 }
 
-// The samples the alpha shape needs: every node within two cells of an empty cell of the region's
-// grid on its plane (cells of the map's resolution), and deeper inside only those of every other cell
-// in both directions. Those interior samples leave no empty circle wider than about 2.1 cells, so
-// with an alpha of at least 2.5 cells every triangle inside stays in the shape and the union is the
-// region's as before, from a quarter of its interior samples: the Delaunay triangulation of the
-// ground's tens of thousands of samples was most of the polygon stage. Nodes next to an empty cell
-// also give the ends of their extent. Smaller alphas, or regions too large for the grid, keep every
-// node, each with its extent.
+// The samples of a region's alpha shape: every node's mean, and the ends of its extent for the nodes
+// on the rim, next to an empty cell of the region's grid on its plane (cells of the map's
+// resolution); every node's when the alpha is under 2.5 cells, the region small or too large for
+// the grid. compute_concave_hull triangulates only those its shape needs (most of a dense region's
+// interior is left out: the ground's tens of thousands of samples were most of the polygon stage).
 std::vector<Eigen::Vector2d> hull_samples(const std::vector<FlatNode>& flat, const RimExtent& rim_extent, double alpha) {
   const double resolution = rim_extent.resolution;
-  constexpr int kBand = 2;
   constexpr std::size_t kMaxGridCells = std::size_t{1} << 24;
-  std::vector<Eigen::Vector2d> kept;
-  kept.reserve(flat.size() + flat.size() / 2);
-  const auto keep_all = [&] {
-    for (const FlatNode& node : flat) add_samples(node, true, rim_extent, kept);
-    return std::move(kept);
+  std::vector<Eigen::Vector2d> samples;
+  samples.reserve(flat.size() + flat.size() / 2);
+  const auto all_rim = [&] {
+    for (const FlatNode& node : flat) add_samples(node, true, rim_extent, samples);
+    return std::move(samples);
   };
-  if (alpha < 2.5 * resolution * (1.0 - 1e-9) || flat.size() < 64) return keep_all();
+  if (alpha < 2.5 * resolution * (1.0 - 1e-9) || flat.size() < 64) return all_rim();
   Eigen::Vector2d low = flat.front().mean, high = low;
   for (const FlatNode& node : flat) low = low.cwiseMin(node.mean), high = high.cwiseMax(node.mean);
-  low.array() -= (kBand + 1) * resolution;
-  const auto nx = static_cast<std::size_t>((high.x() - low.x()) / resolution) + kBand + 2;
-  const auto ny = static_cast<std::size_t>((high.y() - low.y()) / resolution) + kBand + 2;
-  if (nx * ny > kMaxGridCells) return keep_all();
-  const auto cell_of = [&](const Eigen::Vector2d& q) {
-    return std::pair<std::size_t, std::size_t>{static_cast<std::size_t>((q.x() - low.x()) / resolution),
-                                               static_cast<std::size_t>((q.y() - low.y()) / resolution)};
+  low.array() -= 2.0 * resolution;
+  const auto nx = static_cast<std::size_t>((high.x() - low.x()) / resolution) + 3;
+  const auto ny = static_cast<std::size_t>((high.y() - low.y()) / resolution) + 3;
+  if (nx * ny > kMaxGridCells) return all_rim();
+  const auto cell_of = [&](const Eigen::Vector2d& q) {  // >= 1 from the grid's edges
+    return static_cast<std::size_t>((q.y() - low.y()) / resolution) * nx + static_cast<std::size_t>((q.x() - low.x()) / resolution);
   };
-  // Occupancy, then its summed-area table: the samples in any box of cells in four reads.
-  std::vector<std::uint32_t> sums((nx + 1) * (ny + 1), 0);
-  const auto at = [&](std::size_t x, std::size_t y) -> std::uint32_t& { return sums[y * (nx + 1) + x]; };
+  std::vector<char> occupied(nx * ny, 0);
+  for (const FlatNode& node : flat) occupied[cell_of(node.mean)] = 1;
   for (const FlatNode& node : flat) {
-    const auto [x, y] = cell_of(node.mean);
-    at(x + 1, y + 1) = 1;
+    const std::size_t c = cell_of(node.mean);
+    bool rim = false;
+    for (const std::size_t row : {c - nx, c, c + nx}) rim = rim || !(occupied[row - 1] && occupied[row] && occupied[row + 1]);
+    add_samples(node, rim, rim_extent, samples);
   }
-  for (std::size_t y = 1; y <= ny; ++y)
-    for (std::size_t x = 1; x <= nx; ++x) at(x, y) += at(x - 1, y) + at(x, y - 1) - at(x - 1, y - 1);
-  const auto occupied_within = [&](std::size_t x, std::size_t y, std::size_t band) {
-    return at(x + band + 1, y + band + 1) - at(x - band, y + band + 1) - at(x + band + 1, y - band) + at(x - band, y - band);
-  };
-  constexpr std::uint32_t kFull = (2 * kBand + 1) * (2 * kBand + 1);
-  for (const FlatNode& node : flat) {
-    const auto [x, y] = cell_of(node.mean);  // >= kBand + 1 from the grid's low edge, < n - kBand - 1 from its high one
-    if (occupied_within(x, y, kBand) == kFull && (x % 2 != 0 || y % 2 != 0)) continue;
-    add_samples(node, occupied_within(x, y, 1) < 9U, rim_extent, kept);
-  }
-  return kept;
+  return samples;
 }
 
 // Step 5: alpha-shape concave hull of the region's points on its plane, then the approximate convex

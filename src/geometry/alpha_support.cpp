@@ -1,0 +1,152 @@
+// The points a regularized alpha shape needs (detail::alpha_shape_support): most samples deep inside
+// a dense region can be dropped before the Delaunay triangulation without changing the shape at all.
+//
+// Why it is exact. P: the points; Q: those kept; a: the alpha radius. Cut the plane into square
+// cells of side f <= sqrt(2) a / (m + 1). A disk of radius a holds its inscribed square of side
+// sqrt(2) a, hence an m x m window of whole cells that contains the cell of its centre. Call an
+// m x m window a *gap* when it holds no point of P. Q is built so that
+//   (1) every point of P within a of a gap is in Q, and
+//   (2) every m x m window that holds no point of Q is a gap.
+// A Delaunay face outside the shape has a circumradius > a. For each of its vertices v, the disk of
+// radius a inside its circumcircle and touching it at v is empty, so the window around that disk's
+// centre is a gap within a of v: by (1) every vertex is in Q, and the face is a face of DT(Q). Back
+// the other way: let x in P \ Q lie in the circumdisk of a face of DT(Q) with radius > a. Either the
+// disk of radius a around x lies inside the circumdisk, or x lies in the disk of radius a touching
+// the circle at its point nearest x. That disk is empty of Q, so its centre's window is a gap by (2),
+// within a of x, and x would be in Q by (1): so the circumdisk is empty of P, and the face is a face
+// of DT(P). The faces outside the shape are the same (the grid's padding puts gaps all round the
+// points, so the convex hulls agree too), and the shape and its boundary edges are the same.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "geometry/alpha_shape.hpp"
+
+namespace planemap::geometry::detail {
+namespace {
+
+constexpr int kWindow = 3;  // m: the windows are 3 x 3 cells, f = sqrt(2) a / 4
+constexpr int kBlock = 2;   // one point per 2 x 2 cells deep inside: every 3 x 3 window holds a whole block
+constexpr std::size_t kMinPoints = 512;  // fewer: the grid costs more than the points it would save
+constexpr double kMaxCellsPerPoint = 64.0;
+
+// Counts of flagged cells over any box of a grid, in four reads (a summed-area table).
+class BoxCounts {
+ public:
+  template <class Flag>
+  BoxCounts(int nx, int ny, Flag&& flag) : nx_(nx), ny_(ny), sums_(static_cast<std::size_t>(nx + 1) * (ny + 1), 0) {
+    for (int y = 0; y < ny; ++y) {
+      std::uint32_t row = 0;
+      for (int x = 0; x < nx; ++x) {
+        row += flag(x, y) ? 1U : 0U;
+        at(x + 1, y + 1) = at(x + 1, y) + row;
+      }
+    }
+  }
+  /// Flagged cells in [x0, x1] x [y0, y1], clamped to the grid.
+  [[nodiscard]] std::uint32_t count(int x0, int y0, int x1, int y1) const {
+    x0 = std::max(x0, 0), y0 = std::max(y0, 0), x1 = std::min(x1, nx_ - 1), y1 = std::min(y1, ny_ - 1);
+    if (x0 > x1 || y0 > y1) return 0;
+    return at(x1 + 1, y1 + 1) - at(x0, y1 + 1) - at(x1 + 1, y0) + at(x0, y0);
+  }
+
+ private:
+  [[nodiscard]] std::uint32_t& at(int x, int y) { return sums_[static_cast<std::size_t>(y) * (nx_ + 1) + x]; }
+  [[nodiscard]] std::uint32_t at(int x, int y) const { return sums_[static_cast<std::size_t>(y) * (nx_ + 1) + x]; }
+  int nx_, ny_;
+  std::vector<std::uint32_t> sums_;
+};
+
+// The points' cells on a grid padded by @p pad cells all round.
+struct PointCells {
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // the low corner of cell (0, 0)
+  double cell = 0.0;
+  int nx = 0, ny = 0;
+  std::vector<int> x, y;  // per point
+  std::vector<char> occupied;  // per cell, row-major
+  [[nodiscard]] bool is_occupied(int cx, int cy) const { return occupied[static_cast<std::size_t>(cy) * nx + cx] != 0; }
+};
+
+// False when the grid would be too large for the points (a few points spread far apart).
+bool make_cells(const std::vector<Eigen::Vector2d>& points, double cell, int pad, PointCells& out) {
+  Eigen::Vector2d low = points.front(), high = low;
+  for (const Eigen::Vector2d& p : points) low = low.cwiseMin(p), high = high.cwiseMax(p);
+  const Eigen::Vector2d extent = (high - low) / cell;
+  const double cells = (extent.x() + 2.0 * pad + 2.0) * (extent.y() + 2.0 * pad + 2.0);
+  if (!(cells <= kMaxCellsPerPoint * static_cast<double>(points.size()) && cells < 1.0e8)) return false;
+  out.origin = low - Eigen::Vector2d::Constant(pad * cell);
+  out.cell = cell;
+  out.nx = static_cast<int>(extent.x()) + 2 * pad + 2;
+  out.ny = static_cast<int>(extent.y()) + 2 * pad + 2;
+  out.x.resize(points.size()), out.y.resize(points.size());
+  out.occupied.assign(static_cast<std::size_t>(out.nx) * out.ny, 0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    out.x[i] = static_cast<int>((points[i].x() - low.x()) / cell) + pad;
+    out.y[i] = static_cast<int>((points[i].y() - low.y()) / cell) + pad;
+    out.occupied[static_cast<std::size_t>(out.y[i]) * out.nx + out.x[i]] = 1;
+  }
+  return true;
+}
+
+// Per block of kBlock x kBlock cells, the point nearest its centre among those not already kept.
+std::vector<std::int32_t> block_representatives(const std::vector<Eigen::Vector2d>& points, const PointCells& cells,
+                                                const std::vector<char>& kept) {
+  const int bx = cells.nx / kBlock + 1, by = cells.ny / kBlock + 1;
+  std::vector<std::int32_t> best(static_cast<std::size_t>(bx) * by, -1);
+  std::vector<double> best_d2(best.size(), 0.0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (kept[i]) continue;
+    const int block_x = cells.x[i] / kBlock, block_y = cells.y[i] / kBlock;
+    const std::size_t b = static_cast<std::size_t>(block_y) * bx + block_x;
+    const Eigen::Vector2d centre = cells.origin + (Eigen::Vector2d(block_x, block_y) * kBlock + Eigen::Vector2d::Constant(0.5 * kBlock)) * cells.cell;
+    const double d2 = (points[i] - centre).squaredNorm();
+    if (best[b] < 0 || d2 < best_d2[b]) best[b] = static_cast<std::int32_t>(i), best_d2[b] = d2;
+  }
+  return best;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> alpha_shape_support(const std::vector<Eigen::Vector2d>& points, double alpha_radius) {
+  if (points.size() < kMinPoints || !(alpha_radius > 0.0)) return points;
+  // Cells a little under sqrt(2) a / (m + 1), so that rounding never lets a disk miss its window;
+  // (1)'s reach of a is at most ceil(a / f) + 1 cells between the cells' indices.
+  const double cell = std::sqrt(2.0) * alpha_radius / (kWindow + 1) * (1.0 - 1e-6);
+  const int reach = static_cast<int>(std::floor(alpha_radius / cell)) + 1;
+  PointCells cells;
+  if (!make_cells(points, cell, reach + kWindow + 1, cells)) return points;
+  const int nx = cells.nx, ny = cells.ny, last = kWindow - 1;
+  // The gaps of P, by their lowest cell.
+  const BoxCounts in_p(nx, ny, [&](int x, int y) { return cells.is_occupied(x, y); });
+  const auto window_empty = [last](const BoxCounts& counts, int x, int y) { return counts.count(x, y, x + last, y + last) == 0; };
+  const BoxCounts gaps(nx, ny, [&](int x, int y) { return x + last < nx && y + last < ny && window_empty(in_p, x, y); });
+  // (1): every point whose cell is within reach of a gap's cells (a window starting up to
+  // reach + m - 1 cells lower, or up to reach cells higher).
+  std::vector<char> kept(points.size(), 0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const int x = cells.x[i], y = cells.y[i];
+    kept[i] = static_cast<char>(gaps.count(x - reach - last, y - reach - last, x + reach, y + reach) > 0);
+  }
+  // Deeper inside, one point per block.
+  for (const std::int32_t i : block_representatives(points, cells, kept))
+    if (i >= 0) kept[static_cast<std::size_t>(i)] = 1;
+  // (2): every window left empty that was not a gap gets its points back (once is enough: adding
+  // points empties no window).
+  std::vector<char> in_q_cell(static_cast<std::size_t>(nx) * ny, 0);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (kept[i]) in_q_cell[static_cast<std::size_t>(cells.y[i]) * nx + cells.x[i]] = 1;
+  const BoxCounts in_q(nx, ny, [&](int x, int y) { return in_q_cell[static_cast<std::size_t>(y) * nx + x] != 0; });
+  const BoxCounts emptied(nx, ny, [&](int x, int y) {
+    return x + last < nx && y + last < ny && window_empty(in_q, x, y) && !window_empty(in_p, x, y);
+  });
+  std::vector<Eigen::Vector2d> support;
+  support.reserve(points.size() / 2);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const int x = cells.x[i], y = cells.y[i];
+    if (kept[i] || emptied.count(x - last, y - last, x, y) > 0) support.push_back(points[i]);
+  }
+  return support;
+}
+
+}  // namespace planemap::geometry::detail
