@@ -8,7 +8,9 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/spatial_sort.h>
 
+#include <utility>
 #include <vector>
 
 #include "geometry/alpha_shape.hpp"
@@ -80,8 +82,14 @@ AlphaBoundary boundary_by_alpha_shape_2(const std::vector<Kernel::Point_2>& poin
 // its squared circumradius (CGAL's Compute_squared_radius_2, the value Alpha_shape_2 stores as the
 // face's alpha) is <= alpha, and a REGULAR edge separates an interior face from a non-interior
 // one. Skipping the spectrum (sorted maps over every face, edge and vertex) is ~3x faster.
-AlphaBoundary boundary_by_delaunay_faces(const std::vector<Kernel::Point_2>& points, double squared_radius) {
-  PlainDelaunay dt(points.begin(), points.end());
+AlphaBoundary boundary_by_delaunay_faces(std::vector<Kernel::Point_2> points, double squared_radius) {
+  // Inserted along a Hilbert curve, each from the last one's face: what the range constructor does,
+  // but the curve's splits at the middle of each box rather than its median point take half the
+  // sort's time (a quarter of the whole triangulation on the ground's points), for the same triangulation.
+  CGAL::spatial_sort(points.begin(), points.end(), Kernel(), CGAL::Hilbert_sort_middle_policy());
+  PlainDelaunay dt;
+  PlainDelaunay::Face_handle hint;
+  for (const Kernel::Point_2& p : points) hint = dt.insert(p, hint)->face();
   AlphaBoundary boundary;
   if (dt.dimension() < 2) return boundary;
   boundary.vertices = number_vertices(dt);
@@ -105,9 +113,9 @@ AlphaBoundary boundary_by_delaunay_faces(const std::vector<Kernel::Point_2>& poi
 
 AlphaBoundary regularized_alpha_boundary(const std::vector<Eigen::Vector2d>& points, double squared_radius,
                                          bool use_alpha_shape_2) {
-  const std::vector<Kernel::Point_2> cgal_points = to_cgal(points);
+  std::vector<Kernel::Point_2> cgal_points = to_cgal(points);
   return use_alpha_shape_2 ? boundary_by_alpha_shape_2(cgal_points, squared_radius)
-                           : boundary_by_delaunay_faces(cgal_points, squared_radius);
+                           : boundary_by_delaunay_faces(std::move(cgal_points), squared_radius);
 }
 
 }  // namespace planemap::geometry::detail
