@@ -20,6 +20,22 @@
 
 namespace planemap {
 
+/// Refinement of the edges neighbouring regions share from their planes' intersection (the
+/// issue's optional step 5): a tread's front edge and its riser's top edge both move onto the line
+/// where the two planes meet, the step's edge, which an alpha hull misses by about a cell.
+/// @note Off by default. A boundary vertex moves onto the line of a neighbour's plane when it lies
+///       within max_distance of that line and within 2 max_distance of the neighbour's boundary; a
+///       vertex near two such lines goes to their crossing (a corner where three planes meet). So a
+///       polygon may reach past its hull by up to max_distance, onto the other plane.
+struct SharedEdgeSettings {
+  bool enabled = false;
+  double max_distance = 0.02;   ///< [m]: a cell, about the gap an alpha hull leaves at a true edge.
+  double min_angle_deg = 30.0;  ///< Planes closer than this [deg] have no well-placed common line.
+
+  /// @throws InvalidArgument for a max_distance outside (0, 1] m or an angle outside (0, 90] deg.
+  void validate() const;
+};
+
 /// Every parameter of the pipeline. Defaults follow the paper (2 cm nodes, alpha 2.5 cells).
 struct PlanarRegionConfig {
   bool use_box_filter = false;               ///< Crop to @ref box first (off: keep everything).
@@ -46,6 +62,7 @@ struct PlanarRegionConfig {
   /// node's mean lies inside the surface by half the part of its cell that the surface fills; the
   /// extent gives that strip back. In [0, 1]; 0: the means alone.
   double hull_node_extent = 1.0;
+  SharedEdgeSettings shared_edges;          ///< Off by default.
 
   /// @throws InvalidArgument naming the first out-of-range parameter.
   void validate() const;

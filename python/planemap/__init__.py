@@ -73,6 +73,7 @@ from .regions import (
     RegionGrowingConfig,
     RegionPipeline,
     RegionResult,
+    SharedEdgeSettings,
 )
 from .simulation import SCENES, SENSORS, Face, Scan, Simulation, simulate
 
@@ -89,7 +90,7 @@ __all__ = [
     "InputError", "MeanShiftResult", "MeanShiftSettings", "NavigableConfig", "NavigableResult", "OccupancyMapConfig",
     "Odometry", "OdometryConfig", "OdometryStep", "PlaneExtractionResult", "PlaneExtractionSettings", "RansacSettings",
     "Region", "RegionConfig", "RegionGrowingConfig", "RegionPipeline", "RegionResult", "RingRecoverySettings", "SCENES",
-    "SENSORS", "Scan", "SegmentationSettings", "Simulation", "VoxelGeometrySettings", "align_scans", "city",
+    "SENSORS", "Scan", "SegmentationSettings", "SharedEdgeSettings", "Simulation", "VoxelGeometrySettings", "align_scans", "city",
     "extract_planes", "from_open3d", "mean_shift", "navigable", "read_cloud", "segment_ground", "simulate",
     "to_open3d", "write_cloud",
 ]

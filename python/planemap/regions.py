@@ -242,6 +242,27 @@ class ConvexDecompositionSettings:
     distance_weight: float = 1.0
 
 
+@dataclass
+class SharedEdgeSettings:
+    """Refinement of the edges neighbouring regions share onto their planes' intersection (C++
+    ``SharedEdgeSettings``): a tread's front edge and its riser's top edge both move onto the step's
+    edge, which an alpha hull misses by about a cell. Off by default.
+
+    Attributes
+    ----------
+    enabled : bool
+    max_distance : float
+        A boundary vertex moves when it lies within this of the line and within twice this of the
+        neighbour's boundary [m], in (0, 1].
+    min_angle_deg : float
+        Only between planes at least this far apart [deg], in (0, 90].
+    """
+
+    enabled: bool = False
+    max_distance: float = 0.02
+    min_angle_deg: float = 30.0
+
+
 class CheckedConfig:
     """What every config dataclass can do: its nested dict for the C++ side, and the C++ checks.
     Subclasses set ``_check`` to the C++ function that validates that dict."""
@@ -294,6 +315,8 @@ class RegionConfig(CheckedConfig):
     hull_node_extent : float
         Rim nodes add the ends of their points' in-plane extent to the hull samples: mean +- this
         times sqrt(3 lambda) per principal axis, at most half a cell; in [0, 1], 0: the means alone.
+    shared_edges : SharedEdgeSettings
+        Boundary vertices of neighbouring regions moved onto their planes' intersection (off).
 
     Notes
     -----
@@ -311,6 +334,7 @@ class RegionConfig(CheckedConfig):
     min_hull_points: int = 8
     hull_alpha_spacing_factor: float = 2.5
     hull_node_extent: float = 1.0
+    shared_edges: SharedEdgeSettings = field(default_factory=SharedEdgeSettings)
 
     _check = staticmethod(_planemap.check_region_config)
 

@@ -227,6 +227,11 @@ void visit(V& v, PlanarRegionConfig& c) {
   v.field("min_hull_points", c.min_hull_points);
   v.field("hull_alpha_spacing_factor", c.hull_alpha_spacing_factor);
   v.field("hull_node_extent", c.hull_node_extent);
+  v.section("shared_edges", [&](V& s) {
+    s.field("enabled", c.shared_edges.enabled);
+    s.field("max_distance", c.shared_edges.max_distance);
+    s.field("min_angle_deg", c.shared_edges.min_angle_deg);
+  });
 }
 
 template <typename V>

@@ -54,6 +54,8 @@ def test_out_of_range_parameter_is_value_error_with_cpp_message():
         ("growing", "line_node_attach_distance", 3.0, "line_node_attach_distance must be 0"),
         ("growing", "border_refinement_passes", -1, r"border_refinement_passes must be in \[0, 16\]"),
         (None, "hull_node_extent", 1.5, r"hull_node_extent must be in \[0, 1\]"),
+        ("shared_edges", "max_distance", 0.0, r"shared_edges.max_distance must be in \(0, 1\] m"),
+        ("shared_edges", "min_angle_deg", 120.0, r"shared_edges.min_angle_deg must be in \(0, 90\] deg"),
     ],
 )
 def test_region_growing_and_hull_limits_are_value_errors(section, name, value, message):

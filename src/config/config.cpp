@@ -120,6 +120,11 @@ void visit(Visitor& v, PolygonsSection& s) {
           "sparse regions: alpha = this x the mean spacing of their samples, when wider (0: fixed alpha)");
   v.field("node_extent", s.c.hull_node_extent,
           "rim nodes add their points' extent to the hull: x sqrt(3 lambda), <= half a cell, in [0, 1] (0: means only)");
+  v.field("shared_edges", s.c.shared_edges.enabled,
+          "move boundary vertices of neighbouring regions onto their planes' intersection (off by default)");
+  v.field("shared_edge_max_distance", s.c.shared_edges.max_distance,
+          "... vertices within this of the line, and within twice it of the neighbour's boundary [m]");
+  v.field("shared_edge_min_angle_deg", s.c.shared_edges.min_angle_deg, "... only between planes at least this far apart [deg]");
 }
 
 // The city map (`planemap city`): the parameters one tunes per data set; the rest keep the

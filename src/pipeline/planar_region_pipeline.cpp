@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <utility>
 
 #include "common/distinct_cells.hpp"
@@ -13,6 +14,7 @@
 #include "planemap/error.hpp"
 #include "planemap/plane_frame.hpp"
 #include "planemap/polygon.hpp"
+#include "pipeline/shared_edges.hpp"
 
 namespace planemap {
 namespace {
@@ -140,11 +142,12 @@ std::vector<Eigen::Vector2d> hull_samples(const std::vector<FlatNode>& flat, con
   return samples;
 }
 
-// Step 5: alpha-shape concave hull of the region's points on its plane, then the approximate convex
-// decomposition; both lifted back to 3D.
-void add_polygons(PlanarRegion& region, const std::vector<SurfaceNode>& nodes, const std::vector<std::int32_t>& members,
-                  const PlanarRegionConfig& config) {
-  if (static_cast<int>(members.size()) < config.min_hull_points) return;
+// Step 5a: alpha-shape concave hull of the region's points on its plane; none for too few nodes
+// or a degenerate shape.
+std::optional<pipeline_detail::FlatPolygon> region_hull(const GrownRegion& region, const std::vector<SurfaceNode>& nodes,
+                                                        const PlanarRegionConfig& config) {
+  const std::vector<std::int32_t>& members = region.nodes;
+  if (static_cast<int>(members.size()) < config.min_hull_points) return std::nullopt;
   const geometry::PlaneFrame frame = geometry::make_plane_frame(region.normal, region.offset, region.centroid);
   std::vector<FlatNode> flat;
   flat.reserve(members.size());
@@ -155,10 +158,15 @@ void add_polygons(PlanarRegion& region, const std::vector<SurfaceNode>& nodes, c
   geometry::ConcaveHullSettings hull_settings = config.hull;
   hull_settings.alpha_radius = alpha_for(flat, config);
   const RimExtent rim_extent{frame, config.hull_node_extent, config.map.resolution};
-  const geometry::ConcaveHullResult hull =
+  geometry::ConcaveHullResult hull =
       geometry::compute_concave_hull(hull_samples(flat, rim_extent, hull_settings.alpha_radius), hull_settings);
-  if (hull.empty()) return;
-  geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(frame, hull.boundary(), config.decomposition);
+  if (hull.empty()) return std::nullopt;
+  return pipeline_detail::FlatPolygon{frame, std::move(hull.components.front())};
+}
+
+// Step 5b: the approximate convex decomposition, lifted back to 3D with the boundary.
+void add_polygons(PlanarRegion& region, const pipeline_detail::FlatPolygon& flat, const PlanarRegionConfig& config) {
+  geometry::PlanePolygons lifted = geometry::lift_with_convex_pieces(flat.frame, flat.polygon, config.decomposition);
   region.area = lifted.area;
   region.boundary = std::move(lifted.polygon.outer);
   region.holes = std::move(lifted.polygon.holes);
@@ -186,6 +194,15 @@ std::vector<std::size_t> planar_region_filter_indices(const PointCloud& cloud, c
   return indices;
 }
 
+void SharedEdgeSettings::validate() const {
+  if (!(max_distance > 0.0 && max_distance <= 1.0)) {
+    throw InvalidArgument("planar regions: shared_edges.max_distance must be in (0, 1] m, got " + std::to_string(max_distance));
+  }
+  if (!(min_angle_deg > 0.0 && min_angle_deg <= 90.0)) {
+    throw InvalidArgument("planar regions: shared_edges.min_angle_deg must be in (0, 90] deg, got " + std::to_string(min_angle_deg));
+  }
+}
+
 void PlanarRegionConfig::validate() const {
   if (use_box_filter) box.validate();
   self_filter.validate();
@@ -203,6 +220,7 @@ void PlanarRegionConfig::validate() const {
   if (!(hull_node_extent >= 0.0 && hull_node_extent <= 1.0)) {
     throw InvalidArgument("planar regions: hull_node_extent must be in [0, 1], got " + std::to_string(hull_node_extent));
   }
+  shared_edges.validate();
 }
 
 PlanarRegionPipeline::PlanarRegionPipeline(const PlanarRegionConfig& config)
@@ -239,18 +257,26 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
   timings["segment"] = ms_since(stage);
 
   // 5. Polygons from the node means (and the rim nodes' extents): inside the observed surface, and
-  //    the same whether the cells were filled by this scan or by earlier ones.
+  //    the same whether the cells were filled by this scan or by earlier ones; optionally the edges
+  //    neighbours share refined onto their planes' intersection, then the convex pieces.
   stage = Clock::now();
+  std::vector<const GrownRegion*> hulled;
+  std::vector<pipeline_detail::FlatPolygon> hulls;
+  for (const GrownRegion& grown_region : grown) {
+    if (auto hull = region_hull(grown_region, nodes, config_)) hulled.push_back(&grown_region), hulls.push_back(std::move(*hull));
+  }
+  (void)pipeline_detail::refine_shared_edges(hulls, config_.shared_edges);
   common::FlatTable<std::int32_t> region_of_key;  // the cells of the regions that got a polygon
   region_of_key.reset(nodes.size());
-  for (const GrownRegion& grown_region : grown) {
+  for (std::size_t h = 0; h < hulls.size(); ++h) {
+    const GrownRegion& grown_region = *hulled[h];
     PlanarRegion region;
     region.id = grown_region.id;
     region.normal = grown_region.normal;
     region.offset = grown_region.offset;
     region.centroid = grown_region.centroid;
     region.num_points = grown_region.num_points;
-    add_polygons(region, nodes, grown_region.nodes, config_);
+    add_polygons(region, hulls[h], config_);
     if (region.boundary.empty()) continue;
     for (const std::int32_t n : grown_region.nodes) (void)region_of_key.try_emplace(common::pack_key(nodes[static_cast<std::size_t>(n)].key), region.id);
     result.document.regions.push_back(std::move(region));

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <iostream>
@@ -42,13 +43,14 @@ BoxFilterConfig terrain_box(const GroundTruth& truth) {
 struct SceneRun {
   Simulation sim;
   RegionEvaluation evaluation;
+  RegionsDocument regions;  // after the last sweep
 };
 SceneRun run_scene(SceneKind scene, PlanarRegionConfig config = {}) {
   SimulationConfig simulation;
   simulation.scene = scene;
   simulation.range_noise_sigma = 0.01;
   simulation.num_scans = 4;
-  SceneRun out{simulate(simulation), {}};
+  SceneRun out{simulate(simulation), {}, {}};
   config.use_box_filter = true;
   config.box = terrain_box(out.sim.truth);
   PlanarRegionPipeline pipeline(config);
@@ -59,6 +61,7 @@ SceneRun run_scene(SceneKind scene, PlanarRegionConfig config = {}) {
   settings.sample_spacing = 0.02;  // 4 samples per 2 cm node: plenty for area fractions
   settings.observed_region = Eigen::AlignedBox3d(config.box.min_corner, config.box.max_corner);  // what the pipeline saw
   out.evaluation = evaluate_regions(run.last.document, clouds, run.labels, out.sim.truth, settings);
+  out.regions = run.last.document;
   return out;
 }
 
@@ -158,6 +161,80 @@ TEST(SceneAccuracyStairs, AFarTreadBesideItsRiserGrowsWhenPoorPlanesAreRefit) {
   std::cout << "[ measure  ] stair 5 tread coverage: " << without << " without the refit, " << with << " with it\n";
   EXPECT_LT(without, 0.6) << "else this tests nothing";
   EXPECT_GT(with, 0.75);
+}
+
+// The true edges two faces share: for each pair of faces at least 30 deg apart, the segment of one
+// face's outline that lies on the other's plane.
+struct TrueEdge {
+  Eigen::Vector3d a, b;
+};
+std::vector<TrueEdge> shared_true_edges(const GroundTruth& truth) {
+  std::vector<TrueEdge> edges;
+  for (const GroundTruthFace& f : truth.faces)
+    for (const GroundTruthFace& g : truth.faces) {
+      if (f.id >= g.id || std::abs(f.normal.dot(g.normal)) > std::cos(30.0 * std::numbers::pi / 180.0)) continue;
+      std::vector<Eigen::Vector3d> on_g;
+      for (const Eigen::Vector3d& p : f.outline)
+        if (std::abs(g.normal.dot(p) - g.offset) < 1e-6) on_g.push_back(p);
+      if (on_g.size() == 2) edges.push_back({on_g[0], on_g[1]});
+    }
+  return edges;
+}
+
+double distance_to_segment(const Eigen::Vector3d& p, const TrueEdge& e) {
+  const Eigen::Vector3d ab = e.b - e.a;
+  const double t = std::clamp((p - e.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (p - (e.a + t * ab)).norm();
+}
+
+// Shared-edge refinement on the stairs: the boundary vertices of the regions near a true step edge
+// (a nosing or the foot of a riser) lie much closer to it when moved onto the planes' intersection,
+// and the area figures keep their targets.
+TEST(SceneAccuracyStairs, SharedEdgesMoveOntoTheTrueStepEdges) {
+  struct Figures {
+    double median_distance = 0.0;  // of the boundary vertices within 2 cm of a true edge [m]
+    std::size_t vertices = 0;
+    RegionEvaluation evaluation;
+  };
+  const auto measure = [](bool refine) {
+    PlanarRegionConfig config;
+    config.shared_edges.enabled = refine;
+    const SceneRun run = run_scene(SceneKind::kStairs, config);
+    const std::vector<TrueEdge> edges = shared_true_edges(run.sim.truth);
+    std::vector<double> distances;
+    const auto visit = [&](const Polygon3d& ring) {
+      for (const Eigen::Vector3d& p : ring) {
+        double nearest = 1e9;
+        for (const TrueEdge& e : edges) nearest = std::min(nearest, distance_to_segment(p, e));
+        if (nearest <= 0.02) distances.push_back(nearest);
+      }
+    };
+    for (const PlanarRegion& region : run.regions.regions) {
+      visit(region.boundary);
+      for (const Polygon3d& hole : region.holes) visit(hole);
+    }
+    Figures out;
+    out.evaluation = run.evaluation;
+    out.vertices = distances.size();
+    if (distances.empty()) return out;
+    std::nth_element(distances.begin(), distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2), distances.end());
+    out.median_distance = distances[distances.size() / 2];
+    return out;
+  };
+  const Figures hulls = measure(false), refined = measure(true);
+  for (const auto& [name, f] : {std::pair<const char*, const Figures&>{"alpha hulls", hulls}, {"shared edges refined", refined}}) {
+    std::printf("[ measure  ] stairs, %s: %zu boundary vertices within 2 cm of a true step edge, median %.2f mm from it; "
+                "steppable coverage %.4f, off-ground on a true face %.4f, over nothing %.5f\n",
+                name, f.vertices, 1000.0 * f.median_distance, f.evaluation.mean_steppable_coverage, f.evaluation.off_ground_on_true_face,
+                f.evaluation.over_nothing);
+  }
+  ASSERT_GE(hulls.vertices, 100U);
+  ASSERT_GE(refined.vertices, 100U);
+  EXPECT_LT(refined.median_distance, 0.6 * hulls.median_distance);
+  EXPECT_LT(refined.median_distance, 0.004);
+  EXPECT_GT(refined.evaluation.mean_steppable_coverage, hulls.evaluation.mean_steppable_coverage + 0.01);
+  EXPECT_GE(refined.evaluation.off_ground_on_true_face, 0.99);
+  EXPECT_LE(refined.evaluation.over_nothing, 0.005);
 }
 
 INSTANTIATE_TEST_SUITE_P(HeadLidar, SceneAccuracy,
