@@ -111,10 +111,20 @@ class CoarseCells {
   /// Calls @p visit with every node in the coarse cell of @p node and the cells within the reach around it.
   template <class Visit>
   void for_each_node(std::int32_t node, Visit&& visit) const {
+    for_each_cell(node, [&](std::int32_t c) { for_each_node_of(c, visit); });
+  }
+  /// Calls @p visit with the coarse cell of @p node and each cell within the reach around it.
+  template <class Visit>
+  void for_each_cell(std::int32_t node, Visit&& visit) const {
     const std::int32_t centre = cell(node);
-    const auto visit_cell = [&](std::int32_t c) { visit_nodes_of(c, visit); };
-    visit_cell(centre);
-    around_->for_each(static_cast<std::size_t>(centre), std::numeric_limits<int>::max(), visit_cell);
+    visit(centre);
+    around_->for_each(static_cast<std::size_t>(centre), std::numeric_limits<int>::max(), visit);
+  }
+  /// Calls @p visit with every node of coarse cell @p cell.
+  template <class Visit>
+  void for_each_node_of(std::int32_t cell, Visit&& visit) const {
+    const auto c = static_cast<std::size_t>(cell);
+    for (std::int32_t k = begin_[c]; k < begin_[c + 1]; ++k) visit(order_[static_cast<std::size_t>(k)]);
   }
 
   /// Moments of all nodes in the coarse cell of @p node and the cells within the reach around it.
@@ -127,11 +137,6 @@ class CoarseCells {
   }
 
  private:
-  template <class Visit>
-  void visit_nodes_of(std::int32_t cell, Visit& visit) const {
-    const auto c = static_cast<std::size_t>(cell);
-    for (std::int32_t k = begin_[c]; k < begin_[c + 1]; ++k) visit(order_[static_cast<std::size_t>(k)]);
-  }
   Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
   std::vector<std::int32_t> order_;  // node indices sorted by coarse cell
   std::vector<std::int32_t> begin_;  // per coarse cell, its first position in order_
@@ -446,7 +451,18 @@ class Growth {
         int& expanded_by = expanded_by_[static_cast<std::size_t>(coarse_.cell(from))];
         if (expanded_by == region) continue;
         expanded_by = region;
-        coarse_.for_each_node(from, visit);
+        // A cell whose nodes all joined this region has nothing left to add or to meet (while
+        // regions grow, a node's label only goes from free to a region): it is not visited again.
+        coarse_.for_each_cell(from, [&](std::int32_t c) {
+          int& settled_by = settled_by_[static_cast<std::size_t>(c)];
+          if (settled_by == region) return;
+          bool all_in = true;
+          coarse_.for_each_node_of(c, [&](std::int32_t j) {
+            visit(j);
+            all_in = all_in && label_[static_cast<std::size_t>(j)] == region;
+          });
+          if (all_in) settled_by = region;
+        });
         continue;
       }
       neighbours_.for_each(static_cast<std::size_t>(from), stencils_.search_d2, visit);
@@ -621,6 +637,7 @@ class Growth {
   std::vector<Eigen::Vector4d> hot_;  // per node, mean and point count (see hot_nodes)
   std::vector<LocalSurface> surfaces_;
   std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
+  std::vector<int> settled_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the region all its nodes joined
   std::vector<std::pair<int, int>> contacts_;
   std::vector<char> attached_;  // per node, joined by attach_line_nodes (empty until one is)
   std::vector<char> moved_from_;  // per region, gave or took a node since the last finish_moves (empty: none)
