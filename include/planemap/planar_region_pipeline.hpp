@@ -100,6 +100,7 @@ class PlanarRegionPipeline {
   PlanarRegionConfig config_;
   OccupancyMap map_;
   RegionGrower grower_;
+  std::vector<SurfaceNode> surface_nodes_;  // the map's nodes as region growing reads them, rebuilt each update
 };
 
 /// The pipeline over a sequence of scans: the last update's regions and every scan's labels.

@@ -29,10 +29,13 @@ RegionGrowingConfig growing_config(const PlanarRegionConfig& config) {
   return growing;
 }
 
-// Step 3: what region growing needs from each occupied node with points.
-std::vector<SurfaceNode> surface_nodes(const OccupancyMap& map) {
-  std::vector<SurfaceNode> nodes;
-  nodes.reserve(map.num_surfaces());
+// Step 3: what region growing needs from each occupied node with points, into @p nodes. Its memory
+// is reused from update to update, with a quarter to spare for the map's growth: a fresh vector of a
+// large map's nodes cost a page fault per 4 KB written, 110 of the 135 ms this took for the last
+// scan of a 10-scan map.
+void surface_nodes(const OccupancyMap& map, std::vector<SurfaceNode>& nodes) {
+  nodes.clear();
+  if (nodes.capacity() < map.num_surfaces()) nodes.reserve(map.num_surfaces() + map.num_surfaces() / 4);
   map.for_each_occupied_surface([&](const NodeStatistics& statistics, const std::optional<Eigen::Vector3d>& normal) {
     SurfaceNode& surface = nodes.emplace_back();
     surface.key = statistics.key;
@@ -43,7 +46,6 @@ std::vector<SurfaceNode> surface_nodes(const OccupancyMap& map) {
     if (surface.has_normal) surface.normal = *normal;
     if (statistics.view_sum.squaredNorm() > 0.0) surface.to_sensor = statistics.view_sum.normalized();
   });
-  return nodes;
 }
 
 // A node on its region's plane: its mean there, and the node (for its points' extent on the rim).
@@ -248,7 +250,8 @@ PlanarRegionResult PlanarRegionPipeline::update(const PointCloud& cloud, const E
 
   // 3. Surface per node (the map keeps RANSAC / PCA normals up to date as it inserts).
   stage = Clock::now();
-  const std::vector<SurfaceNode> nodes = surface_nodes(map_);
+  surface_nodes(map_, surface_nodes_);
+  const std::vector<SurfaceNode>& nodes = surface_nodes_;
   timings["normals"] = ms_since(stage);
 
   // 4. Node propagation (Algorithm 1), incremental.
