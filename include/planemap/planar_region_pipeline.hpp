@@ -26,7 +26,7 @@ namespace planemap {
 /// @note Off by default. A boundary vertex moves onto the line of a neighbour's plane when it lies
 ///       within max_distance of that line and within 2 max_distance of the neighbour's boundary; a
 ///       vertex near two such lines goes to their crossing (a corner where three planes meet). So a
-///       polygon may reach past its hull by up to max_distance, onto the other plane.
+///       polygon may reach past its hull by up to max_distance, to the line where the planes meet.
 struct SharedEdgeSettings {
   bool enabled = false;
   double max_distance = 0.02;   ///< [m]: a cell, about the gap an alpha hull leaves at a true edge.
