@@ -1,5 +1,6 @@
 #include "planemap/polygon.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -69,16 +70,34 @@ bool any_overlapping_edges(const Ring2& a, const Ring2* b, Stop&& stop) {
     bool of_b;
   };
   std::vector<Span> spans;
-  const auto add_ring = [&](const Ring2& ring, bool of_b) {
+  // Between two rings, only the edges of each that overlap the other's box can meet: a hole checked
+  // against the outer ring of a ground region with hundreds of holes sorts a few of the outer
+  // ring's edges instead of all of them (the simplification of such a polygon took 86-244 ms).
+  const auto ring_box = [](const Ring2& ring) {
+    Eigen::AlignedBox2d box;
+    for (const Vec2& p : ring) box.extend(p);
+    return box;
+  };
+  const auto add_ring = [&](const Ring2& ring, bool of_b, const Eigen::AlignedBox2d* other) {
     for (std::size_t i = 0; i < ring.size(); ++i) {
       const Vec2& p = ring[i];
       const Vec2& q = ring[(i + 1) % ring.size()];
-      spans.push_back({std::min(p.x(), q.x()), std::max(p.x(), q.x()), std::min(p.y(), q.y()), std::max(p.y(), q.y()),
-                       static_cast<std::uint32_t>(i), of_b});
+      const Span span{std::min(p.x(), q.x()), std::max(p.x(), q.x()), std::min(p.y(), q.y()), std::max(p.y(), q.y()),
+                      static_cast<std::uint32_t>(i), of_b};
+      if (other != nullptr && (span.x_hi < other->min().x() || span.x_lo > other->max().x() || span.y_hi < other->min().y() ||
+                               span.y_lo > other->max().y())) {
+        continue;
+      }
+      spans.push_back(span);
     }
   };
-  add_ring(a, false);
-  if (b != nullptr) add_ring(*b, true);
+  if (b == nullptr) {
+    add_ring(a, false, nullptr);
+  } else {
+    const Eigen::AlignedBox2d box_a = ring_box(a), box_b = ring_box(*b);
+    add_ring(a, false, &box_b);
+    add_ring(*b, true, &box_a);
+  }
   std::sort(spans.begin(), spans.end(), [](const Span& l, const Span& r) { return l.x_lo < r.x_lo; });
   std::vector<const Span*> active;
   for (const Span& span : spans) {
