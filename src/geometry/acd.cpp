@@ -1,5 +1,6 @@
 #include "geometry/acd.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -151,6 +152,75 @@ bool segment_clear(std::span<const Ring2> rings, VertexRef from, VertexRef to) n
       const Vec2& e1 = ring[next_index(m, n)];
       if (boxes_disjoint(p, q, e0, e1) || edge_touches(r, m, n, from) || edge_touches(r, m, n, to)) continue;
       if (segments_intersect(p, q, e0, e1) && !touch_at_shared_vertex(p, q, e0, e1)) return false;
+    }
+  }
+  return true;
+}
+
+EdgeGrid::EdgeGrid(std::span<const Ring2> rings) : rings_(rings) {
+  Eigen::AlignedBox2d box;
+  std::size_t num_edges = 0;
+  for (const Ring2& ring : rings) {
+    for (const Vec2& p : ring) box.extend(p);
+    num_edges += ring.size();
+  }
+  if (num_edges == 0) {
+    begin_.assign(2, 0);
+    return;
+  }
+  // About two edges per cell: cells of twice the spacing of the edges spread over the box.
+  const Vec2 extent = box.sizes().cwiseMax(1e-9);
+  cell_ = std::max(2.0 * std::sqrt(extent.x() * extent.y() / static_cast<double>(num_edges)), 1e-9);
+  cell_ = std::max({cell_, extent.x() / 4096.0, extent.y() / 4096.0});
+  origin_ = box.min();
+  nx_ = static_cast<int>(extent.x() / cell_) + 1;
+  ny_ = static_cast<int>(extent.y() / cell_) + 1;
+  // Each edge in every cell its box covers: counted, then filled.
+  const auto for_each_cell = [&](const Vec2& a, const Vec2& b, auto&& f) {
+    const auto [x0, x1] = cell_range(std::min(a.x(), b.x()), std::max(a.x(), b.x()), origin_.x(), nx_);
+    const auto [y0, y1] = cell_range(std::min(a.y(), b.y()), std::max(a.y(), b.y()), origin_.y(), ny_);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) f(static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(x));
+  };
+  begin_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) + 1, 0);
+  for (const Ring2& ring : rings)
+    for (std::size_t m = 0; m < ring.size(); ++m) for_each_cell(ring[m], ring[next_index(m, ring.size())], [&](std::size_t c) { ++begin_[c + 1]; });
+  std::partial_sum(begin_.begin(), begin_.end(), begin_.begin());
+  edges_.resize(begin_.back());
+  std::vector<std::uint32_t> fill(begin_.begin(), begin_.end() - 1);
+  for (std::size_t r = 0; r < rings.size(); ++r) {
+    const Ring2& ring = rings[r];
+    for (std::size_t m = 0; m < ring.size(); ++m) {
+      for_each_cell(ring[m], ring[next_index(m, ring.size())],
+                    [&](std::size_t c) { edges_[fill[c]++] = {static_cast<std::uint32_t>(r), static_cast<std::uint32_t>(m)}; });
+    }
+  }
+}
+
+std::pair<int, int> EdgeGrid::cell_range(double lo, double hi, double origin, int cells) const noexcept {
+  const auto clamp = [&](double v) { return std::clamp(static_cast<int>(std::floor((v - origin) / cell_)), 0, cells - 1); };
+  return {clamp(lo), clamp(hi)};
+}
+
+bool EdgeGrid::segment_clear(VertexRef from, VertexRef to) const noexcept {
+  const Vec2& p = rings_[from.ring][from.index];
+  const Vec2& q = rings_[to.ring][to.index];
+  const auto [x0, x1] = cell_range(std::min(p.x(), q.x()), std::max(p.x(), q.x()), origin_.x(), nx_);
+  const auto [y0, y1] = cell_range(std::min(p.y(), q.y()), std::max(p.y(), q.y()), origin_.y(), ny_);
+  // The tests of detail::segment_clear, on the edges of the cells the segment's box covers (an
+  // edge in several of them is tested again: the answer does not depend on order or repeats).
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      const std::size_t c = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(x);
+      for (std::uint32_t k = begin_[c]; k < begin_[c + 1]; ++k) {
+        const auto [r, m] = edges_[k];
+        const Ring2& ring = rings_[r];
+        const std::size_t n = ring.size();
+        const Vec2& e0 = ring[m];
+        const Vec2& e1 = ring[next_index(m, n)];
+        if (boxes_disjoint(p, q, e0, e1) || edge_touches(r, m, n, from) || edge_touches(r, m, n, to)) continue;
+        if (segments_intersect(p, q, e0, e1) && !touch_at_shared_vertex(p, q, e0, e1)) return false;
+      }
     }
   }
   return true;

@@ -6,6 +6,7 @@
 // own angle, never on positions alone.
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <utility>
@@ -59,6 +60,25 @@ struct VertexRef {
 /// Whether the segment between two ring vertices crosses no edge of any ring and passes through
 /// no vertex; touching other copies of its own end points (weakly simple rings) is allowed.
 [[nodiscard]] bool segment_clear(std::span<const Ring2> rings, VertexRef from, VertexRef to) noexcept;
+
+/// segment_clear() for many segments among the same rings (a hole's bridge candidates, tried best
+/// first): the edges are bucketed on a grid once, so that each test reads only the edges in the
+/// cells its box covers instead of every edge. The same answers as segment_clear(); @p rings must
+/// outlive the grid, unchanged.
+class EdgeGrid {
+ public:
+  explicit EdgeGrid(std::span<const Ring2> rings);
+  [[nodiscard]] bool segment_clear(VertexRef from, VertexRef to) const noexcept;
+
+ private:
+  [[nodiscard]] std::pair<int, int> cell_range(double lo, double hi, double origin, int cells) const noexcept;
+  std::span<const Ring2> rings_;
+  Vec2 origin_ = Vec2::Zero();
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::uint32_t> begin_;  // per cell, its first entry in edges_ (one past the last cell too)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges_;  // (ring, edge) per entry, cell by cell
+};
 
 /// The first boundary point hit by a ray from a ring vertex.
 struct RayHit {

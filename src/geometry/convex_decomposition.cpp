@@ -113,8 +113,14 @@ std::vector<Candidate> cut_candidates(std::span<const Ring2> rings, VertexRef fr
 // The best candidate whose segment crosses no boundary (visibility is the expensive test, so it
 // runs in score order and stops at the first success).
 std::optional<VertexRef> first_clear(std::span<const Ring2> rings, VertexRef from, const std::vector<Candidate>& candidates) {
-  for (const Candidate& c : candidates) {
-    if (detail::segment_clear(rings, from, c.end)) return c.end;
+  // A hole in a ground region with hundreds of others tried ~100 candidates against ~4,000 edges
+  // each: past a few candidates the edges are bucketed once (the same answers).
+  constexpr std::size_t kGridAfter = 8;
+  std::optional<detail::EdgeGrid> grid;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const VertexRef end = candidates[k].end;
+    if (k == kGridAfter) grid.emplace(rings);
+    if (grid ? grid->segment_clear(from, end) : detail::segment_clear(rings, from, end)) return end;
   }
   return std::nullopt;
 }
