@@ -82,6 +82,16 @@ bool edge_touches(std::size_t r, std::size_t m, std::size_t n, VertexRef v) noex
   return r == v.ring && (m == v.index || next_index(m, n) == v.index);
 }
 
+// Whether edge m of ring r blocks the segment [p, q] between vertices from and to.
+bool edge_blocks(const Vec2& p, const Vec2& q, std::size_t r, std::size_t m, const Ring2& ring, VertexRef from,
+                 VertexRef to) noexcept {
+  const std::size_t n = ring.size();
+  const Vec2& e0 = ring[m];
+  const Vec2& e1 = ring[next_index(m, n)];
+  if (boxes_disjoint(p, q, e0, e1) || edge_touches(r, m, n, from) || edge_touches(r, m, n, to)) return false;
+  return segments_intersect(p, q, e0, e1) && !touch_at_shared_vertex(p, q, e0, e1);
+}
+
 }  // namespace
 
 PocketAnalysis analyse_pockets(const Ring2& ring, double length_eps) {
@@ -145,14 +155,8 @@ bool segment_clear(std::span<const Ring2> rings, VertexRef from, VertexRef to) n
   const Vec2& p = rings[from.ring][from.index];
   const Vec2& q = rings[to.ring][to.index];
   for (std::size_t r = 0; r < rings.size(); ++r) {
-    const Ring2& ring = rings[r];
-    const std::size_t n = ring.size();
-    for (std::size_t m = 0; m < n; ++m) {
-      const Vec2& e0 = ring[m];
-      const Vec2& e1 = ring[next_index(m, n)];
-      if (boxes_disjoint(p, q, e0, e1) || edge_touches(r, m, n, from) || edge_touches(r, m, n, to)) continue;
-      if (segments_intersect(p, q, e0, e1) && !touch_at_shared_vertex(p, q, e0, e1)) return false;
-    }
+    for (std::size_t m = 0; m < rings[r].size(); ++m)
+      if (edge_blocks(p, q, r, m, rings[r], from, to)) return false;
   }
   return true;
 }
@@ -214,12 +218,7 @@ bool EdgeGrid::segment_clear(VertexRef from, VertexRef to) const noexcept {
       const std::size_t c = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(x);
       for (std::uint32_t k = begin_[c]; k < begin_[c + 1]; ++k) {
         const auto [r, m] = edges_[k];
-        const Ring2& ring = rings_[r];
-        const std::size_t n = ring.size();
-        const Vec2& e0 = ring[m];
-        const Vec2& e1 = ring[next_index(m, n)];
-        if (boxes_disjoint(p, q, e0, e1) || edge_touches(r, m, n, from) || edge_touches(r, m, n, to)) continue;
-        if (segments_intersect(p, q, e0, e1) && !touch_at_shared_vertex(p, q, e0, e1)) return false;
+        if (edge_blocks(p, q, r, m, rings_[r], from, to)) return false;
       }
     }
   }

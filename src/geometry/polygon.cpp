@@ -1,6 +1,5 @@
 #include "planemap/polygon.hpp"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -57,6 +56,25 @@ bool adjacent_edges(std::size_t i, std::size_t j, std::size_t n) noexcept {
   return j == i + 1 || (i == 0 && j == n - 1);
 }
 
+// Axis-aligned bounds of a ring, to skip the ring pairs that cannot meet.
+struct Box {
+  Vec2 lo;
+  Vec2 hi;
+};
+
+Box bounds(const Ring2& ring) noexcept {
+  Box box{ring.front(), ring.front()};
+  for (const Vec2& p : ring) {
+    box.lo = box.lo.cwiseMin(p);
+    box.hi = box.hi.cwiseMax(p);
+  }
+  return box;
+}
+
+bool boxes_overlap(const Box& a, const Box& b) noexcept {
+  return (a.lo.array() <= b.hi.array()).all() && (b.lo.array() <= a.hi.array()).all();
+}
+
 // Calls stop(i, j) for the pairs of edges whose bounding boxes overlap (closed boxes), until it
 // returns true; edge i of a ring runs from vertex i to i + 1. With @p b null the pairs are those of
 // ring a with itself (i < j), else one edge of a (i) and one of b (j). A sweep over the edges sorted
@@ -73,19 +91,14 @@ bool any_overlapping_edges(const Ring2& a, const Ring2* b, Stop&& stop) {
   // Between two rings, only the edges of each that overlap the other's box can meet: a hole checked
   // against the outer ring of a ground region with hundreds of holes sorts a few of the outer
   // ring's edges instead of all of them (the simplification of such a polygon took 86-244 ms).
-  const auto ring_box = [](const Ring2& ring) {
-    Eigen::AlignedBox2d box;
-    for (const Vec2& p : ring) box.extend(p);
-    return box;
-  };
-  const auto add_ring = [&](const Ring2& ring, bool of_b, const Eigen::AlignedBox2d* other) {
+  const auto add_ring = [&](const Ring2& ring, bool of_b, const Box* other) {
     for (std::size_t i = 0; i < ring.size(); ++i) {
       const Vec2& p = ring[i];
       const Vec2& q = ring[(i + 1) % ring.size()];
       const Span span{std::min(p.x(), q.x()), std::max(p.x(), q.x()), std::min(p.y(), q.y()), std::max(p.y(), q.y()),
                       static_cast<std::uint32_t>(i), of_b};
-      if (other != nullptr && (span.x_hi < other->min().x() || span.x_lo > other->max().x() || span.y_hi < other->min().y() ||
-                               span.y_lo > other->max().y())) {
+      if (other != nullptr && (span.x_hi < other->lo.x() || span.x_lo > other->hi.x() || span.y_hi < other->lo.y() ||
+                               span.y_lo > other->hi.y())) {
         continue;
       }
       spans.push_back(span);
@@ -94,7 +107,7 @@ bool any_overlapping_edges(const Ring2& a, const Ring2* b, Stop&& stop) {
   if (b == nullptr) {
     add_ring(a, false, nullptr);
   } else {
-    const Eigen::AlignedBox2d box_a = ring_box(a), box_b = ring_box(*b);
+    const Box box_a = bounds(a), box_b = bounds(*b);
     add_ring(a, false, &box_b);
     add_ring(*b, true, &box_a);
   }
@@ -172,25 +185,6 @@ void douglas_peucker(const Ring2& ring, std::size_t first, std::size_t last, dou
       stack.emplace_back(worst_index, b);
     }
   }
-}
-
-// Axis-aligned bounds of a ring, to skip the ring pairs that cannot meet.
-struct Box {
-  Vec2 lo;
-  Vec2 hi;
-};
-
-Box bounds(const Ring2& ring) noexcept {
-  Box box{ring.front(), ring.front()};
-  for (const Vec2& p : ring) {
-    box.lo = box.lo.cwiseMin(p);
-    box.hi = box.hi.cwiseMax(p);
-  }
-  return box;
-}
-
-bool boxes_overlap(const Box& a, const Box& b) noexcept {
-  return (a.lo.array() <= b.hi.array()).all() && (b.lo.array() <= a.hi.array()).all();
 }
 
 // Whether a simplified ring can replace rings[index] (rings[0] outer, the rest holes) with the
