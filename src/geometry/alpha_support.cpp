@@ -111,7 +111,7 @@ std::vector<std::int32_t> block_representatives(const std::vector<Eigen::Vector2
 std::vector<Eigen::Vector2d> alpha_shape_support(const std::vector<Eigen::Vector2d>& points, double alpha_radius) {
   if (points.size() < kMinPoints || !(alpha_radius > 0.0)) return points;
   // Cells a little under sqrt(2) a / (m + 1), so that rounding never lets a disk miss its window;
-  // (1)'s reach of a is at most ceil(a / f) + 1 cells between the cells' indices.
+  // (1)'s reach of a is at most floor(a / f) + 1 cells between the cells' indices.
   const double cell = std::sqrt(2.0) * alpha_radius / (kWindow + 1) * (1.0 - 1e-6);
   const int reach = static_cast<int>(std::floor(alpha_radius / cell)) + 1;
   PointCells cells;
