@@ -9,6 +9,11 @@ foreach(source ${bench_sources})
   planemap_set_warnings(planemap_${name})
 endforeach()
 
+# The eigen bench times an internal header (src/common) against Eigen's solver.
+if(TARGET planemap_eigen_bench)
+  target_include_directories(planemap_eigen_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endif()
+
 # The odometry bench measures KITTI residuals with a nanoflann k-d tree.
 if(TARGET planemap_odometry_bench)
   target_link_libraries(planemap_odometry_bench PRIVATE nanoflann::nanoflann)

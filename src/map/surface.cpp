@@ -7,6 +7,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "common/smallest_eigenpair.hpp"
+
 namespace planemap::map_internal {
 namespace {
 
@@ -88,12 +90,11 @@ bool support_fits(const Moments& support, const PlaneD& plane, double distance) 
 // Keeps @p plane when the support is not planar enough to define the plane.
 PlaneD refine(const Moments& inliers, const PlaneD& plane) noexcept {
   if (inliers.count < 3) return plane;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(inliers.covariance());
-  const Eigen::Vector3d values = solver.eigenvalues();  // ascending
+  const common::SmallestEigenpair eigen = common::smallest_eigenpair(inliers.covariance());
+  const Eigen::Vector3d& values = eigen.values;  // ascending
   if (!(values[1] >= kMinPlanarity * std::max(values[0], 0.0)) || values[1] <= 0.0) return plane;
   PlaneD refined;
-  refined.normal = solver.eigenvectors().col(0).normalized();
+  refined.normal = eigen.vector;
   if (refined.normal.dot(plane.normal) < 0.0) refined.normal = -refined.normal;
   refined.offset = refined.normal.dot(inliers.mean());
   return refined;

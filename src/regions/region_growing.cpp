@@ -17,6 +17,7 @@
 
 #include "common/distinct_cells.hpp"
 #include "common/flat_table.hpp"
+#include "common/smallest_eigenpair.hpp"
 #include "regions/neighbour_table.hpp"
 #include "planemap/error.hpp"
 
@@ -187,10 +188,9 @@ PlaneFit fit_plane(const PlaneSums& sums) {
   if (sums.count <= 0.0) return fit;
   const Eigen::Vector3d mean = sums.sum / sums.count;
   const Eigen::Matrix3d mean_spread = sums.sum_outer / sums.count - mean * mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(mean_spread);
-  const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);  // ascending
-  fit.normal = solver.eigenvectors().col(0).normalized();
+  const common::SmallestEigenpair eigen = common::smallest_eigenpair(mean_spread);
+  const Eigen::Vector3d eigenvalues = eigen.values.cwiseMax(0.0);  // ascending
+  fit.normal = eigen.vector;
   // Orient toward the sensor: by the points' view directions; by the node normals (which face the
   // sensor) where those are unknown. Most nodes of a sparse surface have no normal yet.
   const Eigen::Vector3d& sensor_side = sums.view_sum.squaredNorm() > 0.0 ? sums.view_sum : sums.normal_sum;
@@ -222,8 +222,7 @@ struct LocalSurface {
 
 // The local surface of point-weighted node means with moments @p m: the normal of least spread,
 // turned toward @p sensor_side (the centre node's own normal, which faces the sensor).
-LocalSurface local_surface(const Moments& m, const Eigen::Vector3d& sensor_side, const RegionGrowingConfig& config,
-                           Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& solver) {
+LocalSurface local_surface(const Moments& m, const Eigen::Vector3d& sensor_side, const RegionGrowingConfig& config) {
   if (m.count < config.min_neighbourhood_points) return {};  // too few points for a plane: no solve
   const double min_spread = 0.4 * config.resolution;
   const Eigen::Matrix3d covariance = m.covariance();
@@ -235,10 +234,10 @@ LocalSurface local_surface(const Moments& m, const Eigen::Vector3d& sensor_side,
                         covariance(0, 0) * covariance(2, 2) - covariance(0, 2) * covariance(0, 2) +
                         covariance(1, 1) * covariance(2, 2) - covariance(1, 2) * covariance(1, 2);
   if (minors < 0.5 * min_spread * min_spread * covariance.trace() / 3.0) return {};  // unreliable: its normal is never used
-  solver.computeDirect(covariance);
-  const Eigen::Vector3d eigenvalues = solver.eigenvalues().cwiseMax(0.0);
+  const common::SmallestEigenpair eigen = common::smallest_eigenpair(covariance);
+  const Eigen::Vector3d eigenvalues = eigen.values.cwiseMax(0.0);
   LocalSurface surface;
-  surface.normal = solver.eigenvectors().col(0).normalized();
+  surface.normal = eigen.vector;
   if (surface.normal.dot(sensor_side) < 0.0) surface.normal = -surface.normal;
   const double trace = eigenvalues.sum();
   surface.surface_variance = trace > 0.0 ? eigenvalues[0] / trace : 1.0;
@@ -274,7 +273,6 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
                                          const NeighbourTable& table,
                                          const CoarseCells& coarse, const Stencils& stencils, const RegionGrowingConfig& config) {
   std::vector<LocalSurface> surfaces(nodes.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
   // Moments about the centre node's mean: well conditioned whatever the map's extent.
   const auto within = [&](std::size_t i, int max_d2) {
     const Eigen::Vector3d centre = hot[i].head<3>();
@@ -284,7 +282,7 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
       const Eigen::Vector4d& node = hot[static_cast<std::size_t>(j)];
       m.add(node.head<3>() - centre, node.w());
     });
-    return local_surface(m, nodes[i].normal, config, solver);
+    return local_surface(m, nodes[i].normal, config);
   };
   // A sparse node's wide plane with a high surface variance holds two surfaces (beside a far tread,
   // its riser or the nosing: such planes lean ~38 deg): refit it from the neighbours within a cell of
@@ -297,7 +295,7 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
         const Eigen::Vector4d& node = hot[static_cast<std::size_t>(j)];
         if (std::abs(normal.dot(node.head<3>() - centre)) <= config.resolution) m.add(node.head<3>() - centre, node.w());
       });
-      const LocalSurface refit = local_surface(m, normal, config, solver);
+      const LocalSurface refit = local_surface(m, normal, config);
       if (!refit.reliable) return;
       surfaces[i] = refit;
       surfaces[i].sparse = true;
@@ -321,7 +319,7 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
     }
     const auto c = static_cast<std::size_t>(coarse.cell(static_cast<std::int32_t>(i)));
     if (!wide_done[c]) {
-      wide[c] = local_surface(coarse.moments_around(static_cast<std::int32_t>(i)), Eigen::Vector3d::Zero(), config, solver);
+      wide[c] = local_surface(coarse.moments_around(static_cast<std::int32_t>(i)), Eigen::Vector3d::Zero(), config);
       wide_done[c] = 1;
     }
     surfaces[i] = wide[c];
