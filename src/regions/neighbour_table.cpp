@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -24,33 +25,55 @@ constexpr int kBlock = 1 << kBlockBits;
 Eigen::Vector3i block_key(const Eigen::Vector3i& key) { return {key.x() >> kBlockBits, key.y() >> kBlockBits, key.z() >> kBlockBits}; }
 
 // The stencil as rows along x: per (dz, dy), the offsets dx in [-half, half], the centre excluded.
+// A key's rows are read from the window's row masks and packed side by side into 64-bit words
+// (a row never straddles two), so that its neighbours are the set bits of a few words: one loop
+// per word instead of a data-dependent branch per row.
 struct Row {
-  int dy, dz, half;
+  int half;
   std::uint32_t bits;  // the row's 2 half + 1 cells, less the centre on the centre row
-  int d2_yz;
-  int row_offset;  // dy + side dz: the row's index in the window less the centre's
+  int row_offset;      // dy + side dz: the row's index in the window less the centre's
+  int word, shift;     // where its bits go: word index, lowest bit
 };
 struct Stencil {
   std::vector<Row> rows;
   int reach = 0, side = 0, max_d2 = 0;  // side: of the window, <= 36 (radius <= 10 cells): a row fits 64 bits
   std::size_t size = 0;                 // offsets
+  int words = 0;
+  std::vector<int> cell_offset;          // per packed bit (64 per word): the cell's window index less the centre's
+  std::vector<std::uint16_t> bit_d2;     // per packed bit: its squared offset [cells^2]
 };
 Stencil make_stencil(double radius) {
   Stencil stencil;
   stencil.reach = static_cast<int>(std::floor(radius + 1e-9));
   stencil.side = kBlock + 2 * stencil.reach;
+  struct Extent {
+    int dy, dz, half;
+  };
+  std::vector<Extent> extents;
   for (const auto& offset : neighbour_offsets(radius, 1.0)) {
     stencil.max_d2 = std::max(stencil.max_d2, offset.squaredNorm());
-    auto& rows = stencil.rows;
-    if (rows.empty() || rows.back().dy != offset.y() || rows.back().dz != offset.z()) rows.push_back({offset.y(), offset.z(), 0, 0, 0, 0});
-    rows.back().half = std::max(rows.back().half, std::abs(offset.x()));
+    if (extents.empty() || extents.back().dy != offset.y() || extents.back().dz != offset.z()) extents.push_back({offset.y(), offset.z(), 0});
+    extents.back().half = std::max(extents.back().half, std::abs(offset.x()));
   }
-  for (Row& r : stencil.rows) {
-    r.bits = (std::uint32_t{2} << (2 * r.half)) - 1U;
-    if (r.dy == 0 && r.dz == 0) r.bits &= ~(std::uint32_t{1} << r.half);  // the node itself
-    r.d2_yz = r.dy * r.dy + r.dz * r.dz;
-    r.row_offset = r.dy + stencil.side * r.dz;
+  int filled = 64;  // bits used in the current word: none yet
+  for (const Extent& e : extents) {
+    Row r{e.half, (std::uint32_t{2} << (2 * e.half)) - 1U, e.dy + stencil.side * e.dz, stencil.words - 1, filled};
+    if (e.dy == 0 && e.dz == 0) r.bits &= ~(std::uint32_t{1} << e.half);  // the node itself
+    const int width = 2 * e.half + 1;
+    if (filled + width > 64) {
+      ++stencil.words, filled = 0;
+      stencil.cell_offset.resize(64 * static_cast<std::size_t>(stencil.words), 0);
+      stencil.bit_d2.resize(64 * static_cast<std::size_t>(stencil.words), 0);
+      r.word = stencil.words - 1, r.shift = 0;
+    }
+    for (int at = 0; at < width; ++at) {
+      const auto bit = static_cast<std::size_t>(64 * r.word + r.shift + at);
+      stencil.cell_offset[bit] = at - e.half + stencil.side * r.row_offset;
+      stencil.bit_d2[bit] = static_cast<std::uint16_t>((at - e.half) * (at - e.half) + e.dy * e.dy + e.dz * e.dz);
+    }
+    filled += width;
     stencil.size += static_cast<std::size_t>(std::popcount(r.bits));
+    stencil.rows.push_back(r);
   }
   return stencil;
 }
@@ -159,6 +182,14 @@ struct Window {
   void clear(const Eigen::Vector3i& local) { row_mask[static_cast<std::size_t>(local.y() + side * local.z())] = 0; }
 };
 
+// Replaces @p storage by an uninitialised array of @p capacity holding its first @p used items.
+template <class T>
+void grow_storage(std::unique_ptr<T[]>& storage, std::size_t used, std::size_t capacity) {
+  auto grown = std::make_unique_for_overwrite<T[]>(capacity);
+  if (used > 0) std::copy(storage.get(), storage.get() + used, grown.get());
+  storage = std::move(grown);
+}
+
 }  // namespace
 
 KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys) {
@@ -203,35 +234,44 @@ NeighbourTable::NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double 
   const BlockLookup lookup(order.groups.keys, order.groups.numbering, (stencil.reach + kBlock - 1) / kBlock);
   const WindowMembers windows = window_members(order, lookup, stencil.reach);
   Window window(stencil.side);
-  neighbour_.reserve(keys.size() * 16);
-  d2_.reserve(keys.size() * 16);
-  std::vector<std::int32_t> scratch_id(stencil.size);  // one key's list while it is read
-  std::vector<std::uint16_t> scratch_d2(stencil.size);
-  // Key i's list, read row by row from the window's masks: only the occupied cells. Written to the
-  // scratch list through plain pointers and appended once: a push_back per neighbour would reload
-  // the window's fields after every store (they might alias).
+  // The lists are written in place through plain pointers, the arrays grown ahead of each key by the
+  // stencil's size (a push_back per neighbour would reload the window's fields after every store:
+  // they might alias).
+  std::size_t used = 0, capacity = 0;
+  const auto make_room = [&] {
+    if (used + stencil.size <= capacity) return;
+    capacity = std::max({2 * capacity, used + stencil.size, keys.size() * 16});
+    grow_storage(neighbour_, used, capacity);
+    grow_storage(d2_, used, capacity);
+  };
+  // Key i's list: its stencil rows from the window's masks, packed into words, then their set bits.
   const auto append = [&](std::size_t i, const Eigen::Vector3i& local) {
+    make_room();
     const int side = window.side, x = local.x(), base = local.y() + side * local.z();
     const std::uint64_t* masks = window.row_mask.data();
-    const std::int32_t* ids = window.ids.data();
-    std::int32_t* out_id = scratch_id.data();
-    std::uint16_t* out_d2 = scratch_d2.data();
-    for (const Row& r : stencil.rows) {
-      const int row = base + r.row_offset;
-      auto bits = static_cast<std::uint32_t>((masks[static_cast<std::size_t>(row)] >> (x - r.half)) & r.bits);
-      if (bits == 0U) continue;
-      const std::int32_t* line = ids + side * row + x - r.half;
+    const std::int32_t* centre = window.ids.data() + x + side * base;
+    std::int32_t* out_id = neighbour_.get() + used;
+    std::uint16_t* out_d2 = d2_.get() + used;
+    const auto emit = [&](std::uint64_t bits, int word) {
+      const int* offsets = stencil.cell_offset.data() + 64 * word;
+      const std::uint16_t* d2 = stencil.bit_d2.data() + 64 * word;
       for (; bits != 0U; bits &= bits - 1U) {
         const int at = std::countr_zero(bits);
-        *out_id++ = line[at];
-        *out_d2++ = static_cast<std::uint16_t>((at - r.half) * (at - r.half) + r.d2_yz);
+        *out_id++ = centre[offsets[at]];
+        *out_d2++ = d2[at];
       }
+    };
+    std::uint64_t packed = 0;
+    int word = 0;
+    for (const Row& r : stencil.rows) {
+      if (r.word != word) emit(packed, word), packed = 0, word = r.word;
+      packed |= ((masks[static_cast<std::size_t>(base + r.row_offset)] >> (x - r.half)) & r.bits) << r.shift;
     }
-    const auto n = static_cast<std::size_t>(out_id - scratch_id.data());
-    begin_[i] = static_cast<std::uint32_t>(neighbour_.size());
+    emit(packed, word);
+    const auto n = static_cast<std::size_t>(out_id - (neighbour_.get() + used));
+    begin_[i] = static_cast<std::uint32_t>(used);
     count_[i] = static_cast<std::uint32_t>(n);
-    neighbour_.insert(neighbour_.end(), scratch_id.data(), scratch_id.data() + n);
-    d2_.insert(d2_.end(), scratch_d2.data(), scratch_d2.data() + n);
+    used += n;
   };
   const KeyGroups& blocks = order.groups;
   for (std::size_t b = 0; b < blocks.keys.size(); ++b) {

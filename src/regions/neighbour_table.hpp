@@ -3,6 +3,7 @@
 // and every key's neighbours within it (the node index and the coarse-cell index are both built so).
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -51,8 +52,8 @@ struct KeyGroups {
 /// cells: a later pass filters a key's short list instead of probing each stencil cell in a hash
 /// table. The lists are found block by block: the keys of a 16^3 block and of the blocks around it
 /// within the stencil's reach are written into a dense window (the block and its apron) with an
-/// occupancy bit mask per window row, and each key of the block reads its stencil row by row from
-/// the masks, touching only the occupied cells (a head-LIDAR map node has ~14 of the 80 cells of a
+/// occupancy bit mask per window row, and each key of the block gathers its stencil's rows from the
+/// masks into 64-bit words and lists their set bits, touching only the occupied cells (a head-LIDAR map node has ~14 of the 80 cells of a
 /// 2.5-cell stencil).
 class NeighbourTable {
  public:
@@ -81,8 +82,8 @@ class NeighbourTable {
 
  private:
   std::vector<std::uint32_t> begin_, count_;  // per key, its span of neighbour_ / d2_
-  std::vector<std::int32_t> neighbour_;
-  std::vector<std::uint16_t> d2_;
+  std::unique_ptr<std::int32_t[]> neighbour_;  // grown uninitialised: a zeroed array costs a pass over it
+  std::unique_ptr<std::uint16_t[]> d2_;
   int max_d2_ = 0;  // of the stencil
 };
 

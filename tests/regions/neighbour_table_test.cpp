@@ -101,6 +101,11 @@ TEST(NeighbourTable, NoKeysAndOneKey) {
   int visits = 0;
   one.for_each(0, 100, [&](std::int32_t) { ++visits; });
   EXPECT_EQ(visits, 0);
+  // A radius under one cell: a stencil of no offsets, so no neighbours even for adjacent keys.
+  const NeighbourTable none({Eigen::Vector3i(0, 0, 0), Eigen::Vector3i(1, 0, 0)}, 0.0);
+  none.for_each(0, 100, [&](std::int32_t) { ++visits; });
+  none.for_each(1, 100, [&](std::int32_t) { ++visits; });
+  EXPECT_EQ(visits, 0);
 }
 
 TEST(GroupByKey, GroupsInFirstReachedOrderAndItemsStablyWithin) {
