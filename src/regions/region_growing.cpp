@@ -514,9 +514,7 @@ class Growth {
     PlaneSums interior;
     for (const std::int32_t node : r.nodes) {
       if (attached(node)) continue;  // no say in the plane
-      int members = 0;
-      for_each_adjacent(node, [&](std::int32_t j) { members += label_[static_cast<std::size_t>(j)] == region ? 1 : 0; });
-      if (members >= 7) interior.add(nodes_[static_cast<std::size_t>(node)]);
+      if (adjacent_in(node, region) >= 7) interior.add(nodes_[static_cast<std::size_t>(node)]);
     }
     const bool enough = interior.nodes >= 10 && 3 * interior.nodes >= static_cast<int>(r.nodes.size());
     return fit_plane(enough ? interior : r.sums);
@@ -574,6 +572,27 @@ class Growth {
     return best;
   }
 
+  /// How many nodes adjacent to @p node (26-neighbourhood) are in @p region. Counted over the whole
+  /// neighbour list without a branch: whether a listed neighbour is adjacent is a coin flip for the
+  /// branch predictor.
+  [[nodiscard]] int adjacent_in(std::int32_t node, int region) const {
+    int members = 0;
+    neighbours_.for_each_with_offset(static_cast<std::size_t>(node), [&](std::int32_t j, int d2) {
+      members += static_cast<int>(d2 <= stencils_.adjacent_d2) & static_cast<int>(label_[static_cast<std::size_t>(j)] == region);
+    });
+    return members;
+  }
+  /// Whether a node adjacent to @p node is in a region other than its own (without a branch per
+  /// neighbour, as adjacent_in).
+  [[nodiscard]] bool on_border(std::int32_t node) const {
+    const int own = label_[static_cast<std::size_t>(node)];
+    int foreign = 0;
+    neighbours_.for_each_with_offset(static_cast<std::size_t>(node), [&](std::int32_t j, int d2) {
+      const int other = label_[static_cast<std::size_t>(j)];
+      foreign |= static_cast<int>(d2 <= stencils_.adjacent_d2) & static_cast<int>(other >= 0) & static_cast<int>(other != own);
+    });
+    return foreign != 0;
+  }
   /// Calls @p visit(j) for each node j adjacent to @p node (26-neighbourhood).
   template <class Visit>
   void for_each_adjacent(std::int32_t node, Visit&& visit) const {
@@ -939,6 +958,7 @@ void refine_borders(Growth& growth, const RegionGrowingConfig& config) {
       next.push_back(j);
     };
     for (const std::int32_t node : candidates) {
+      if (!growth.on_border(node)) continue;  // most of the first pass: nothing to move to, nothing to queue
       bool on_border = false;
       if (const int to = growth.closer_touching_region(node, planes, margin, on_border); to >= 0) moves.emplace_back(node, to);
       if (on_border) queue(node);
