@@ -723,11 +723,10 @@ void apply_thresholds(Growth& growth, const RegionGrowingConfig& config) {
   }
 }
 
-// The regions that may join (>= 8 nodes: fewer is noise), their planes and the cells of a grid of
-// @p cell_size that their nodes occupy, each (cell, region) once.
 // Which owners (regions, candidates) have nodes in the cells of a grid: entries (packed cell, owner),
 // sorted and distinct, and each cell's first entry, so that the owners in a cell and the 26 around
-// it are found with 27 probes.
+// it are found with 27 probes; and a bit per cell of their box telling whether any owner is that
+// near, so that a cell with none around (most lone-line nodes far from any region) needs no probe.
 class GridCells {
  public:
   explicit GridCells(std::vector<std::pair<std::uint64_t, int>> entries) : entries_(std::move(entries)) {
@@ -735,11 +734,13 @@ class GridCells {
     entries_.erase(std::unique(entries_.begin(), entries_.end()), entries_.end());
     first_of_cell_.reset(entries_.size());
     for (std::size_t k = 0; k < entries_.size(); ++k) (void)first_of_cell_.try_emplace(entries_[k].first, static_cast<std::int32_t>(k));
+    mark_near_cells();
   }
   [[nodiscard]] const std::vector<std::pair<std::uint64_t, int>>& entries() const noexcept { return entries_; }
   /// Calls @p visit(owner) for each entry in @p cell and the 26 cells around it.
   template <class Visit>
   void for_each_around(const Eigen::Vector3i& cell, Visit&& visit) const {
+    if (!maybe_near(cell)) return;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -751,8 +752,46 @@ class GridCells {
   }
 
  private:
+  // The near bits: the entries' box grown by a cell, if it has at most 2^24 cells (2 MB).
+  void mark_near_cells() {
+    if (entries_.empty()) return;
+    low_ = high_ = common::unpack_key(entries_.front().first);
+    for (const auto& entry : entries_) {
+      const Eigen::Vector3i cell = common::unpack_key(entry.first);
+      low_ = low_.cwiseMin(cell), high_ = high_.cwiseMax(cell);
+    }
+    low_.array() -= 1, high_.array() += 1;
+    const Eigen::Vector3i size = high_ - low_ + Eigen::Vector3i::Ones();
+    if (static_cast<double>(size.x()) * size.y() * size.z() > static_cast<double>(1 << 24)) return;
+    near_.assign((static_cast<std::size_t>(size.x()) * size.y() * size.z() + 63) / 64, 0);
+    for (std::size_t k = 0; k < entries_.size(); ++k) {
+      if (k > 0 && entries_[k].first == entries_[k - 1].first) continue;
+      const Eigen::Vector3i cell = common::unpack_key(entries_[k].first);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const std::size_t bit = near_bit(cell + Eigen::Vector3i(dx, dy, dz));
+            near_[bit / 64] |= std::uint64_t{1} << (bit % 64);
+          }
+    }
+  }
+  [[nodiscard]] std::size_t near_bit(const Eigen::Vector3i& cell) const {
+    const Eigen::Vector3i d = cell - low_;
+    const Eigen::Vector3i size = high_ - low_ + Eigen::Vector3i::Ones();
+    return static_cast<std::size_t>(d.x()) + static_cast<std::size_t>(size.x()) * (static_cast<std::size_t>(d.y()) + static_cast<std::size_t>(size.y()) * static_cast<std::size_t>(d.z()));
+  }
+  /// False when no entry lies in @p cell or the 26 around it; true when one may.
+  [[nodiscard]] bool maybe_near(const Eigen::Vector3i& cell) const {
+    if (near_.empty()) return !entries_.empty();
+    if ((cell.array() < low_.array()).any() || (cell.array() > high_.array()).any()) return false;
+    const std::size_t bit = near_bit(cell);
+    return ((near_[bit / 64] >> (bit % 64)) & 1U) != 0U;
+  }
+
   std::vector<std::pair<std::uint64_t, int>> entries_;
   common::FlatTable<std::int32_t> first_of_cell_;  // cell -> its first entry
+  Eigen::Vector3i low_ = Eigen::Vector3i::Zero(), high_ = Eigen::Vector3i::Zero();  // of the near bits' box
+  std::vector<std::uint64_t> near_;  // per cell of the box: an entry in it or one of the 26 around
 };
 
 // The cell of a grid of @p cell_size [m] that @p node's mean falls in.
@@ -781,6 +820,8 @@ struct JoinCandidates {
   std::vector<PlaneFit> fits;
   std::optional<GridCells> cells;  // owners: indices into regions
 };
+// The regions that may join (>= 8 nodes: fewer is noise), their planes and the cells of a grid of
+// @p cell_size that their nodes occupy, each (cell, region) once.
 JoinCandidates join_candidates(const Growth& growth, double cell_size) {
   constexpr std::size_t kMinStripNodes = 8;
   JoinCandidates out;
