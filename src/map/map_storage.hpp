@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -17,22 +19,26 @@ namespace planemap {
 namespace map_internal {
 
 /// Surface records in chunks of 256 (~74 KiB, below malloc's mmap threshold): indices stay valid,
-/// growing never copies records, and freed records are reused.
+/// growing never copies records, and freed records are reused. A chunk is allocated uninitialised
+/// and each record initialised when it is handed out, while its lines are about to be written
+/// anyway (zeroing whole chunks up front was a third of the insertion of a scan's hits).
 class SurfacePool {
  public:
-  Surface& operator[](std::uint32_t i) noexcept { return chunks_[i >> kShift][i & kMask]; }
-  const Surface& operator[](std::uint32_t i) const noexcept { return chunks_[i >> kShift][i & kMask]; }
+  Surface& operator[](std::uint32_t i) noexcept { return *record(i); }
+  const Surface& operator[](std::uint32_t i) const noexcept { return *record(i); }
 
-  /// A zeroed record.
+  /// A fresh record: no points, no plane.
   std::uint32_t allocate() {
+    std::uint32_t i = 0;
     if (!free_.empty()) {
-      const std::uint32_t i = free_.back();
+      i = free_.back();
       free_.pop_back();
-      (*this)[i] = Surface{};
-      return i;
+    } else {
+      if ((size_ & kMask) == 0) chunks_.push_back(std::make_unique_for_overwrite<Storage[]>(kMask + 1));
+      i = size_++;
     }
-    if ((size_ & kMask) == 0) chunks_.push_back(std::make_unique<Surface[]>(kMask + 1));
-    return size_++;
+    ::new (static_cast<void*>(record(i))) Surface;  // default-initialised: zero but for the reservoir's slots
+    return i;
   }
   void release(std::uint32_t i) { free_.push_back(i); }
   void clear() {
@@ -46,9 +52,16 @@ class SurfacePool {
   }
 
  private:
+  static_assert(std::is_trivially_destructible_v<Surface>, "records are dropped without destruction");
+  struct alignas(Surface) Storage {
+    std::byte bytes[sizeof(Surface)];
+  };
+  [[nodiscard]] Surface* record(std::uint32_t i) const noexcept {
+    return std::launder(reinterpret_cast<Surface*>(chunks_[i >> kShift][i & kMask].bytes));
+  }
   static constexpr std::uint32_t kShift = 8;
   static constexpr std::uint32_t kMask = (1U << kShift) - 1U;
-  std::vector<std::unique_ptr<Surface[]>> chunks_;
+  std::vector<std::unique_ptr<Storage[]>> chunks_;
   std::vector<std::uint32_t> free_;
   std::uint32_t size_ = 0;
 };

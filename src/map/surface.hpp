@@ -52,8 +52,9 @@ struct Surface {
   std::uint8_t ring_head = 0;  // next slot to overwrite
   std::uint8_t ring_size = 0;
   // Reservoir of the most recent points, quantized to int16 over [-resolution/2, resolution/2]
-  // (resolution / 65534 steps: 0.3 um at 2 cm).
-  std::array<std::array<std::int16_t, 3>, OccupancyMapConfig::kMaxReservoir> ring{};
+  // (resolution / 65534 steps: 0.3 um at 2 cm). Only its first ring_size slots are ever read: a
+  // default-initialised record (the map's pool) leaves it unwritten, a third of the record.
+  std::array<std::array<std::int16_t, 3>, OccupancyMapConfig::kMaxReservoir> ring;
 };
 
 /// Constants of the surface updates, derived from the map config.
