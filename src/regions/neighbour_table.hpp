@@ -74,6 +74,13 @@ class NeighbourTable {
     for (std::uint32_t k = begin_[key]; k < end; ++k)
       if (d2_[k] <= max_d2) visit(neighbour_[k]);
   }
+  /// The neighbours of a key and their squared offsets [cells^2], in the stencil's order.
+  struct List {
+    const std::int32_t* index;
+    const std::uint16_t* d2;
+    std::uint32_t size;
+  };
+  [[nodiscard]] List list(std::size_t key) const noexcept { return {neighbour_.get() + begin_[key], d2_.get() + begin_[key], count_[key]}; }
   /// Calls @p visit(index, squared offset) for every neighbour of @p key, in the same order.
   template <class Visit>
   void for_each_with_offset(std::size_t key, Visit&& visit) const {

@@ -463,7 +463,18 @@ class Growth {
         });
         continue;
       }
-      neighbours_.for_each(static_cast<std::size_t>(from), stencils_.search_d2, visit);
+      // The neighbours not yet in this region, picked without a branch (three in four are in it,
+      // and a branch on that mispredicts), then visited in order; only a visit changes a label,
+      // and only the visited node's.
+      const NeighbourTable::List list = neighbours_.list(static_cast<std::size_t>(from));
+      if (pending_.size() < list.size) pending_.resize(list.size);
+      std::uint32_t pending = 0;
+      for (std::uint32_t k = 0; k < list.size; ++k) {
+        const std::int32_t j = list.index[k];
+        pending_[pending] = j;
+        pending += static_cast<std::uint32_t>(label_[static_cast<std::size_t>(j)] != region) & static_cast<std::uint32_t>(list.d2[k] <= stencils_.search_d2);
+      }
+      for (std::uint32_t k = 0; k < pending; ++k) visit(pending_[k]);
     }
     refit(region);
   }
@@ -656,6 +667,7 @@ class Growth {
   std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
   std::vector<int> settled_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the region all its nodes joined
   std::vector<std::pair<int, int>> contacts_;
+  std::vector<std::int32_t> pending_;  // grow()'s scratch: a frontier node's neighbours to visit
   std::vector<char> attached_;  // per node, joined by attach_line_nodes (empty until one is)
   std::vector<char> moved_from_;  // per region, gave or took a node since the last finish_moves (empty: none)
   mutable common::DistinctCells footprint_cells_;  // footprint_area()'s buffers
