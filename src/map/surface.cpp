@@ -170,7 +170,8 @@ void add_point(Surface& surface, const Eigen::Vector3d& d, const Eigen::Vector3f
   }
   auto& slot = surface.ring[surface.ring_head];
   for (int i = 0; i < 3; ++i) slot[static_cast<std::size_t>(i)] = quantize(d[i], params.quantize);
-  surface.ring_head = static_cast<std::uint8_t>((surface.ring_head + 1) % params.reservoir);
+  const int next = surface.ring_head + 1;  // wraps without a division: one point is one update
+  surface.ring_head = static_cast<std::uint8_t>(next == params.reservoir ? 0 : next);
   surface.ring_size = static_cast<std::uint8_t>(std::min<int>(surface.ring_size + 1, params.reservoir));
 }
 
