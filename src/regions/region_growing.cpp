@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -146,28 +147,33 @@ class CoarseCells {
   std::optional<NeighbourTable> around_;  // per coarse cell, the cells within the reach
 };
 
-// Sums of the points of many nodes, relative to a reference point for numerical conditioning.
+// Sums of the points of many nodes, relative to a reference point for numerical conditioning;
+// symmetric sums as their six distinct entries (a region's sums take every node that joins it).
 struct PlaneSums {
   Eigen::Vector3d reference = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d sum_outer = Eigen::Matrix3d::Zero();       // of the node means
-  Eigen::Matrix3d sum_covariance = Eigen::Matrix3d::Zero();  // of the points within each node
+  Moments means;  // of the node means, point-weighted: their count is the region's points
+  std::array<double, 6> covariance{};  // of the points within each node, point-weighted: xx xy xz yy yz zz
   Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
   Eigen::Vector3d view_sum = Eigen::Vector3d::Zero();  // point-weighted directions toward the sensor
-  double count = 0.0;
   int nodes = 0;
 
+  [[nodiscard]] double count() const noexcept { return means.count; }
   void add(const SurfaceNode& node) {
     if (nodes == 0) reference = node.mean;
     const double n = node.num_points;
-    const Eigen::Vector3d m = node.mean - reference;
-    sum += n * m;
-    sum_outer += n * m * m.transpose();
-    sum_covariance += n * node.covariance;
+    means.add(node.mean - reference, n);
+    const Eigen::Matrix3d& c = node.covariance;
+    covariance[0] += n * c(0, 0), covariance[1] += n * c(0, 1), covariance[2] += n * c(0, 2);
+    covariance[3] += n * c(1, 1), covariance[4] += n * c(1, 2), covariance[5] += n * c(2, 2);
     if (node.has_normal) normal_sum += node.normal;  // sensor-facing; a node without one has no say
     view_sum += n * node.to_sensor;
-    count += n;
     ++nodes;
+  }
+  /// The points' spread within their nodes, averaged: sum of n C over the points.
+  [[nodiscard]] Eigen::Matrix3d within_nodes() const {
+    Eigen::Matrix3d c;
+    c << covariance[0], covariance[1], covariance[2], covariance[1], covariance[3], covariance[4], covariance[2], covariance[4], covariance[5];
+    return c / means.count;
   }
 };
 
@@ -185,9 +191,9 @@ struct PlaneFit {
 // along the normal (the StdDevThreshold's thickness) still counts every point.
 PlaneFit fit_plane(const PlaneSums& sums) {
   PlaneFit fit;
-  if (sums.count <= 0.0) return fit;
-  const Eigen::Vector3d mean = sums.sum / sums.count;
-  const Eigen::Matrix3d mean_spread = sums.sum_outer / sums.count - mean * mean.transpose();
+  if (sums.count() <= 0.0) return fit;
+  const Eigen::Vector3d mean = sums.means.sum / sums.count();
+  const Eigen::Matrix3d mean_spread = sums.means.covariance();
   const common::SmallestEigenpair eigen = common::smallest_eigenpair(mean_spread);
   const Eigen::Vector3d eigenvalues = eigen.values.cwiseMax(0.0);  // ascending
   fit.normal = eigen.vector;
@@ -197,7 +203,7 @@ PlaneFit fit_plane(const PlaneSums& sums) {
   if (fit.normal.dot(sensor_side) < 0.0) fit.normal = -fit.normal;
   fit.centroid = sums.reference + mean;
   fit.offset = fit.normal.dot(fit.centroid);
-  const double thickness = fit.normal.dot((mean_spread + sums.sum_covariance / sums.count) * fit.normal);
+  const double thickness = fit.normal.dot((mean_spread + sums.within_nodes()) * fit.normal);
   fit.std_devs = {std::sqrt(eigenvalues[2]), std::sqrt(eigenvalues[1]), std::sqrt(std::max(thickness, 0.0))};
   return fit;
 }
@@ -485,7 +491,7 @@ class Growth {
     WorkingRegion& r = regions[static_cast<std::size_t>(region)];
     r.fit = fit_plane(r.sums);
     const double min_spread = 0.4 * config_.resolution;
-    if (r.sums.count >= config_.min_neighbourhood_points && r.fit.std_devs[1] >= min_spread) r.plane = {r.fit.normal, r.fit.offset};
+    if (r.sums.count() >= config_.min_neighbourhood_points && r.fit.std_devs[1] >= min_spread) r.plane = {r.fit.normal, r.fit.offset};
   }
 
   /// Starts a region at @p seed with the seed's local surface as its plane.
@@ -1096,7 +1102,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
     region.offset = fit.offset;
     region.centroid = fit.centroid;
     region.std_devs = fit.std_devs;
-    region.num_points = static_cast<std::int64_t>(std::llround(working.sums.count));
+    region.num_points = static_cast<std::int64_t>(std::llround(working.sums.count()));
     region.nodes = std::move(working.nodes);
     regions_.push_back(std::move(region));
   }
