@@ -147,8 +147,8 @@ class CoarseCells {
   std::optional<NeighbourTable> around_;  // per coarse cell, the cells within the reach
 };
 
-// Sums of the points of many nodes, relative to a reference point for numerical conditioning;
-// symmetric sums as their six distinct entries (a region's sums take every node that joins it).
+// Sums of the points of many nodes, relative to a reference point for numerical conditioning; the
+// symmetric ones kept as their six distinct entries.
 struct PlaneSums {
   Eigen::Vector3d reference = Eigen::Vector3d::Zero();
   Moments means;  // of the node means, point-weighted: their count is the region's points
