@@ -2,6 +2,7 @@
 // Region growing's cell indices: distinct integer keys numbered and grouped, the stencil of a radius,
 // and every key's neighbours within it (the node index and the coarse-cell index are both built so).
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -71,8 +72,18 @@ class NeighbourTable {
       for (std::uint32_t k = begin_[key]; k < end; ++k) visit(neighbour_[k]);
       return;
     }
-    for (std::uint32_t k = begin_[key]; k < end; ++k)
-      if (d2_[k] <= max_d2) visit(neighbour_[k]);
+    // Which neighbours are within max_d2 is a coin flip for the branch predictor: they are picked
+    // without a branch, up to 64 at a time, then visited in order.
+    std::int32_t picked[64];
+    for (std::uint32_t k = begin_[key]; k < end;) {
+      const std::uint32_t stop = std::min<std::uint32_t>(end, k + 64);
+      std::uint32_t n = 0;
+      for (; k < stop; ++k) {
+        picked[n] = neighbour_[k];
+        n += static_cast<std::uint32_t>(d2_[k] <= max_d2);
+      }
+      for (std::uint32_t t = 0; t < n; ++t) visit(picked[t]);
+    }
   }
   /// The neighbours of a key and their squared offsets [cells^2], in the stencil's order.
   struct List {
