@@ -700,12 +700,15 @@ void restore_regions(Growth& growth, const std::vector<GrownRegion>& previous,
 
 // Lines 1-10 of Algorithm 1: every flat node not yet in a region seeds one, flattest first.
 void grow_from_seeds(Growth& growth, std::size_t num_nodes) {
-  std::vector<std::int32_t> seeds;
-  for (std::size_t i = 0; i < num_nodes; ++i)
-    if (growth.free(static_cast<std::int32_t>(i)) && growth.can_seed(static_cast<std::int32_t>(i))) seeds.push_back(static_cast<std::int32_t>(i));
-  std::stable_sort(seeds.begin(), seeds.end(),
-                   [&](std::int32_t a, std::int32_t b) { return growth.flatness(a) < growth.flatness(b); });
-  for (const std::int32_t seed : seeds) {
+  // (flatness, node), sorted: flattest first, ties in node order (as a stable sort of the nodes by
+  // flatness, without its indirect loads).
+  std::vector<std::pair<double, std::int32_t>> seeds;
+  for (std::size_t i = 0; i < num_nodes; ++i) {
+    const auto node = static_cast<std::int32_t>(i);
+    if (growth.free(node) && growth.can_seed(node)) seeds.emplace_back(growth.flatness(node), node);
+  }
+  std::sort(seeds.begin(), seeds.end());
+  for (const auto& [flatness, seed] : seeds) {
     if (!growth.free(seed)) continue;
     growth.regions.emplace_back();
     const int slot = static_cast<int>(growth.regions.size()) - 1;
