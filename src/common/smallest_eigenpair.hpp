@@ -1,8 +1,8 @@
 #pragma once
 // The eigenvalues of a 3x3 covariance and the eigenvector of its smallest one: a surface's normal
 // and its spread. Region growing solves ~70,000 of these per head-LIDAR scan and the map one per
-// surface node; Eigen's closed form spends most of its 120 ns in atan2, sin and cos, where Newton's
-// method on the characteristic cubic from a lower bound needs ~3 steps (64 ns).
+// surface node; Eigen's closed form spends much of its ~100 ns in atan2, sin and cos, where Newton's
+// method on the characteristic cubic from a lower bound needs 4-5 steps (~45 ns; bench/eigen_bench.cpp).
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
