@@ -72,26 +72,26 @@ class NeighbourTable {
       for (std::uint32_t k = begin_[key]; k < end; ++k) visit(neighbour_[k]);
       return;
     }
-    // Which neighbours are within max_d2 is a coin flip for the branch predictor: they are picked
-    // without a branch, up to 64 at a time, then visited in order.
+    for_each_kept(key, [max_d2](std::int32_t, int d2) { return d2 <= max_d2; }, visit);
+  }
+  /// Calls @p visit(index) for each neighbour of @p key for which @p keep(index, squared offset)
+  /// holds, in the same order. Which neighbours pass is a coin flip for the branch predictor, so
+  /// @p keep is evaluated without a branch for up to 64 of them before any is visited: @p visit may
+  /// change what @p keep reads only for the neighbour it visits.
+  template <class Keep, class Visit>
+  void for_each_kept(std::size_t key, Keep&& keep, Visit&& visit) const {
+    const std::uint32_t end = begin_[key] + count_[key];
     std::int32_t picked[64];
     for (std::uint32_t k = begin_[key]; k < end;) {
       const std::uint32_t stop = std::min<std::uint32_t>(end, k + 64);
       std::uint32_t n = 0;
       for (; k < stop; ++k) {
         picked[n] = neighbour_[k];
-        n += static_cast<std::uint32_t>(d2_[k] <= max_d2);
+        n += static_cast<std::uint32_t>(keep(neighbour_[k], static_cast<int>(d2_[k])));
       }
       for (std::uint32_t t = 0; t < n; ++t) visit(picked[t]);
     }
   }
-  /// The neighbours of a key and their squared offsets [cells^2], in the stencil's order.
-  struct List {
-    const std::int32_t* index;
-    const std::uint16_t* d2;
-    std::uint32_t size;
-  };
-  [[nodiscard]] List list(std::size_t key) const noexcept { return {neighbour_.get() + begin_[key], d2_.get() + begin_[key], count_[key]}; }
   /// Calls @p visit(index, squared offset) for every neighbour of @p key, in the same order.
   template <class Visit>
   void for_each_with_offset(std::size_t key, Visit&& visit) const {

@@ -469,18 +469,12 @@ class Growth {
         });
         continue;
       }
-      // The neighbours not yet in this region, picked without a branch (three in four are in it,
-      // and a branch on that mispredicts), then visited in order; only a visit changes a label,
-      // and only the visited node's.
-      const NeighbourTable::List list = neighbours_.list(static_cast<std::size_t>(from));
-      if (pending_.size() < list.size) pending_.resize(list.size);
-      std::uint32_t pending = 0;
-      for (std::uint32_t k = 0; k < list.size; ++k) {
-        const std::int32_t j = list.index[k];
-        pending_[pending] = j;
-        pending += static_cast<std::uint32_t>(label_[static_cast<std::size_t>(j)] != region) & static_cast<std::uint32_t>(list.d2[k] <= stencils_.search_d2);
-      }
-      for (std::uint32_t k = 0; k < pending; ++k) visit(pending_[k]);
+      // Only the neighbours not yet in this region are visited (three in four are in it): only a
+      // visit changes a label, and only the visited node's.
+      neighbours_.for_each_kept(
+          static_cast<std::size_t>(from),
+          [&](std::int32_t j, int d2) { return static_cast<bool>(static_cast<int>(label_[static_cast<std::size_t>(j)] != region) & static_cast<int>(d2 <= stencils_.search_d2)); },
+          visit);
     }
     refit(region);
   }
@@ -673,7 +667,6 @@ class Growth {
   std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
   std::vector<int> settled_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the region all its nodes joined
   std::vector<std::pair<int, int>> contacts_;
-  std::vector<std::int32_t> pending_;  // grow()'s scratch: a frontier node's neighbours to visit
   std::vector<char> attached_;  // per node, joined by attach_line_nodes (empty until one is)
   std::vector<char> moved_from_;  // per region, gave or took a node since the last finish_moves (empty: none)
   mutable common::DistinctCells footprint_cells_;  // footprint_area()'s buffers
@@ -782,9 +775,9 @@ class GridCells {
       low_ = low_.cwiseMin(cell), high_ = high_.cwiseMax(cell);
     }
     low_.array() -= 1, high_.array() += 1;
-    const Eigen::Vector3i size = high_ - low_ + Eigen::Vector3i::Ones();
-    if (static_cast<double>(size.x()) * size.y() * size.z() > static_cast<double>(1 << 24)) return;
-    near_.assign((static_cast<std::size_t>(size.x()) * size.y() * size.z() + 63) / 64, 0);
+    size_ = high_ - low_ + Eigen::Vector3i::Ones();
+    if (static_cast<double>(size_.x()) * size_.y() * size_.z() > static_cast<double>(1 << 24)) return;
+    near_.assign((static_cast<std::size_t>(size_.x()) * size_.y() * size_.z() + 63) / 64, 0);
     for (std::size_t k = 0; k < entries_.size(); ++k) {
       if (k > 0 && entries_[k].first == entries_[k - 1].first) continue;
       const Eigen::Vector3i cell = common::unpack_key(entries_[k].first);
@@ -798,8 +791,7 @@ class GridCells {
   }
   [[nodiscard]] std::size_t near_bit(const Eigen::Vector3i& cell) const {
     const Eigen::Vector3i d = cell - low_;
-    const Eigen::Vector3i size = high_ - low_ + Eigen::Vector3i::Ones();
-    return static_cast<std::size_t>(d.x()) + static_cast<std::size_t>(size.x()) * (static_cast<std::size_t>(d.y()) + static_cast<std::size_t>(size.y()) * static_cast<std::size_t>(d.z()));
+    return static_cast<std::size_t>(d.x()) + static_cast<std::size_t>(size_.x()) * (static_cast<std::size_t>(d.y()) + static_cast<std::size_t>(size_.y()) * static_cast<std::size_t>(d.z()));
   }
   /// False when no entry lies in @p cell or the 26 around it; true when one may.
   [[nodiscard]] bool maybe_near(const Eigen::Vector3i& cell) const {
@@ -811,7 +803,7 @@ class GridCells {
 
   std::vector<std::pair<std::uint64_t, int>> entries_;
   common::FlatTable<std::int32_t> first_of_cell_;  // cell -> its first entry
-  Eigen::Vector3i low_ = Eigen::Vector3i::Zero(), high_ = Eigen::Vector3i::Zero();  // of the near bits' box
+  Eigen::Vector3i low_ = Eigen::Vector3i::Zero(), high_ = Eigen::Vector3i::Zero(), size_ = Eigen::Vector3i::Zero();  // the near bits' box
   std::vector<std::uint64_t> near_;  // per cell of the box: an entry in it or one of the 26 around
 };
 
