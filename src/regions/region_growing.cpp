@@ -41,11 +41,21 @@ int max_squared_offset(double radius, double resolution) {
   return max_d2;
 }
 
-std::vector<Eigen::Vector3i> keys_of(const std::vector<SurfaceNode>& nodes) {
-  std::vector<Eigen::Vector3i> keys(nodes.size());
-  for (std::size_t i = 0; i < nodes.size(); ++i) keys[i] = nodes[i].key;
-  return keys;
-}
+// What the index builders and the neighbour loops read of each node, packed: the key, the mean and
+// point count (32 bytes a node instead of a whole SurfaceNode's 184, so that a neighbourhood's reads
+// stay in cache) and the normal, copied in one pass over the nodes rather than one per reader.
+struct PackedNodes {
+  std::vector<Eigen::Vector3i> keys;
+  std::vector<Eigen::Vector4d> hot;  // mean, point count
+  std::vector<Eigen::Vector3d> normals;
+  explicit PackedNodes(const std::vector<SurfaceNode>& nodes) : keys(nodes.size()), hot(nodes.size()), normals(nodes.size()) {
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      keys[i] = nodes[i].key;
+      hot[i] << nodes[i].mean, static_cast<double>(nodes[i].num_points);
+      normals[i] = nodes[i].normal;
+    }
+  }
+};
 
 // Point-weighted first and second moments of node means about a fixed reference point: enough for
 // the PCA of any union of nodes, and summable. Doubles keep the cancellation in sum_outer / count -
@@ -88,14 +98,15 @@ class CoarseCells {
  public:
   // The nodes grouped by coarse cell (group_by_key), each cell's moments, its neighbour list.
   /// @p reach: the sparse stencil's radius in coarse cells.
-  CoarseCells(const std::vector<SurfaceNode>& nodes, double reach) {
-    if (!nodes.empty()) reference_ = nodes.front().mean;
-    std::vector<Eigen::Vector3i> coarse_keys(nodes.size());
-    for (std::size_t i = 0; i < nodes.size(); ++i) coarse_keys[i] = coarse(nodes[i].key);
+  CoarseCells(const PackedNodes& nodes, double reach) {
+    const std::size_t num_nodes = nodes.keys.size();
+    if (num_nodes > 0) reference_ = nodes.hot.front().head<3>();
+    std::vector<Eigen::Vector3i> coarse_keys(num_nodes);
+    for (std::size_t i = 0; i < num_nodes; ++i) coarse_keys[i] = coarse(nodes.keys[i]);
     KeyGroups cells = group_by_key(coarse_keys);
     moments_.resize(cells.keys.size());
-    for (std::size_t i = 0; i < nodes.size(); ++i)
-      moments_[static_cast<std::size_t>(cells.group_of[i])].add(nodes[i].mean - reference_, nodes[i].num_points);
+    for (std::size_t i = 0; i < num_nodes; ++i)
+      moments_[static_cast<std::size_t>(cells.group_of[i])].add(nodes.hot[i].head<3>() - reference_, nodes.hot[i].w());
     around_.emplace(cells.keys, reach);
     cell_of_ = std::move(cells.group_of);
     begin_ = std::move(cells.first);
@@ -264,21 +275,13 @@ struct Stencils {
         table_radius(std::max({config.neighbourhood_radius, config.search_radius, std::sqrt(3.0) * config.resolution}) / config.resolution) {}
 };
 
-// The node data the neighbour loops read, packed: mean and point count, 32 bytes a node instead of a
-// whole SurfaceNode's 184, so that a neighbourhood's reads stay in cache.
-std::vector<Eigen::Vector4d> hot_nodes(const std::vector<SurfaceNode>& nodes) {
-  std::vector<Eigen::Vector4d> hot(nodes.size());
-  for (std::size_t i = 0; i < nodes.size(); ++i) hot[i] << nodes[i].mean, static_cast<double>(nodes[i].num_points);
-  return hot;
-}
-
 // Each node's local surface from its close neighbourhood; where that holds too few points or only a
 // line of them (far surfaces seen between a spinning LIDAR's scan lines), from the search radius,
 // then from the sparse coarse stencil, so that sparse surfaces can still seed and propagate.
-std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, const std::vector<Eigen::Vector4d>& hot,
-                                         const NeighbourTable& table,
-                                         const CoarseCells& coarse, const Stencils& stencils, const RegionGrowingConfig& config) {
-  std::vector<LocalSurface> surfaces(nodes.size());
+std::vector<LocalSurface> local_surfaces(const PackedNodes& nodes, const NeighbourTable& table, const CoarseCells& coarse,
+                                         const Stencils& stencils, const RegionGrowingConfig& config) {
+  const std::vector<Eigen::Vector4d>& hot = nodes.hot;
+  std::vector<LocalSurface> surfaces(hot.size());
   // Moments about the centre node's mean: well conditioned whatever the map's extent.
   const auto within = [&](std::size_t i, int max_d2) {
     const Eigen::Vector3d centre = hot[i].head<3>();
@@ -288,7 +291,7 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
       const Eigen::Vector4d& node = hot[static_cast<std::size_t>(j)];
       m.add(node.head<3>() - centre, node.w());
     });
-    return local_surface(m, nodes[i].normal, config);
+    return local_surface(m, nodes.normals[i], config);
   };
   // A sparse node's wide plane with a high surface variance holds two surfaces (beside a far tread,
   // its riser or the nosing: such planes lean ~38 deg): refit it from the neighbours within a cell of
@@ -310,8 +313,8 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
   // The wide surface is the same for every node of a coarse cell (up to orientation): once per cell.
   std::vector<LocalSurface> wide(coarse.num_cells());
   std::vector<char> wide_done(coarse.num_cells(), 0);
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    if (nodes[i].num_points == 0) continue;
+  for (std::size_t i = 0; i < hot.size(); ++i) {
+    if (hot[i].w() == 0.0) continue;
     surfaces[i] = within(i, stencils.close_d2);
     if (surfaces[i].reliable) {
       surfaces[i].flat = surfaces[i].surface_variance < config.seed_max_surface_variance;
@@ -329,7 +332,7 @@ std::vector<LocalSurface> local_surfaces(const std::vector<SurfaceNode>& nodes, 
       wide_done[c] = 1;
     }
     surfaces[i] = wide[c];
-    if (surfaces[i].normal.dot(nodes[i].normal) < 0.0) surfaces[i].normal = -surfaces[i].normal;
+    if (surfaces[i].normal.dot(nodes.normals[i]) < 0.0) surfaces[i].normal = -surfaces[i].normal;
     surfaces[i].sparse = true;
     if (surfaces[i].reliable) refit_poor_plane(i);
   }
@@ -371,9 +374,9 @@ struct WorkingRegion {
 class Growth {
  public:
   Growth(const std::vector<SurfaceNode>& nodes, const RegionGrowingConfig& config)
-      : nodes_(nodes), config_(config), stencils_(config), coarse_(nodes, stencils_.sparse_coarse_reach),
-        neighbours_(keys_of(nodes), stencils_.table_radius), normal_limits_(config),
-        label_(nodes.size(), -1), hot_(hot_nodes(nodes)), surfaces_(local_surfaces(nodes, hot_, neighbours_, coarse_, stencils_, config)) {}
+      : nodes_(nodes), config_(config), stencils_(config), packed_(nodes), coarse_(packed_, stencils_.sparse_coarse_reach),
+        neighbours_(packed_.keys, stencils_.table_radius), normal_limits_(config), label_(nodes.size(), -1),
+        surfaces_(local_surfaces(packed_, neighbours_, coarse_, stencils_, config)) {}
 
   std::vector<WorkingRegion> regions;
 
@@ -396,14 +399,14 @@ class Growth {
   [[nodiscard]] int neighbours_on(const Plane& plane, std::int32_t node) const {
     int on = 0;
     neighbours_.for_each(static_cast<std::size_t>(node), stencils_.search_d2, [&](std::int32_t j) {
-      on += std::abs(plane.normal.dot(hot_[static_cast<std::size_t>(j)].head<3>()) - plane.offset) <= config_.max_plane_distance ? 1 : 0;
+      on += std::abs(plane.normal.dot(packed_.hot[static_cast<std::size_t>(j)].head<3>()) - plane.offset) <= config_.max_plane_distance ? 1 : 0;
     });
     return on;
   }
-  [[nodiscard]] bool has_points(std::int32_t node) const { return hot_[static_cast<std::size_t>(node)].w() > 0.0; }
+  [[nodiscard]] bool has_points(std::int32_t node) const { return packed_.hot[static_cast<std::size_t>(node)].w() > 0.0; }
   [[nodiscard]] bool free(std::int32_t node) const { return label_[static_cast<std::size_t>(node)] < 0; }
   [[nodiscard]] bool accepts(const Plane& plane, std::int32_t node) const {
-    return passes_additive_rule(hot_[static_cast<std::size_t>(node)].head<3>(), surfaces_[static_cast<std::size_t>(node)], plane,
+    return passes_additive_rule(packed_.hot[static_cast<std::size_t>(node)].head<3>(), surfaces_[static_cast<std::size_t>(node)], plane,
                                 config_.max_plane_distance, normal_limits_);
   }
   [[nodiscard]] bool reliable(std::int32_t node) const { return surfaces_[static_cast<std::size_t>(node)].reliable; }
@@ -511,7 +514,7 @@ class Growth {
     common::DistinctCells& cells = footprint_cells_;
     cells.clear();
     for (const std::int32_t node : region.nodes) {
-      const Eigen::Vector3d p = hot_[static_cast<std::size_t>(node)].head<3>() - region.fit.centroid;
+      const Eigen::Vector3d p = packed_.hot[static_cast<std::size_t>(node)].head<3>() - region.fit.centroid;
       cells.add(static_cast<std::int64_t>(std::floor(p.dot(u) / cell)), static_cast<std::int64_t>(std::floor(p.dot(v) / cell)));
     }
     return static_cast<double>(cells.distinct()) * cell * cell;
@@ -540,7 +543,7 @@ class Growth {
     Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
     for (const std::int32_t node : region.nodes) {
-      const Eigen::Vector3d p = hot_[static_cast<std::size_t>(node)].head<3>() - region.fit.centroid;
+      const Eigen::Vector3d p = packed_.hot[static_cast<std::size_t>(node)].head<3>() - region.fit.centroid;
       const double x = p.dot(u), y = p.dot(v), h = p.dot(n);
       Eigen::Matrix<double, 6, 1> row;
       row << x * x, x * y, y * y, x, y, 1.0;
@@ -561,7 +564,7 @@ class Growth {
     return contacts_;
   }
 
-  [[nodiscard]] Eigen::Vector3d mean(std::int32_t node) const { return hot_[static_cast<std::size_t>(node)].head<3>(); }
+  [[nodiscard]] Eigen::Vector3d mean(std::int32_t node) const { return packed_.hot[static_cast<std::size_t>(node)].head<3>(); }
 
   /// The region other than its own that @p node touches (a node within adjacency) and whose plane
   /// its mean lies closest to, if closer than its own region's plane by @p margin and that region
@@ -657,12 +660,12 @@ class Growth {
   const std::vector<SurfaceNode>& nodes_;
   const RegionGrowingConfig& config_;
   Stencils stencils_;
+  PackedNodes packed_;
   CoarseCells coarse_;
   NeighbourTable neighbours_;
   common::FlatTable<std::int32_t> index_;  // packed key -> node
   NormalLimits normal_limits_;
   std::vector<std::int32_t> label_;
-  std::vector<Eigen::Vector4d> hot_;  // per node, mean and point count (see hot_nodes)
   std::vector<LocalSurface> surfaces_;
   std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
   std::vector<int> settled_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the region all its nodes joined
