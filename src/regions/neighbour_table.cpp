@@ -192,6 +192,54 @@ void grow_storage(std::unique_ptr<T[]>& storage, std::size_t used, std::size_t c
 
 }  // namespace
 
+namespace {
+
+// The counting sort of group_by_key: first and order from group_of.
+void sort_by_group(KeyGroups& out) {
+  out.first.assign(out.keys.size() + 1, 0);
+  for (const std::int32_t g : out.group_of) ++out.first[static_cast<std::size_t>(g) + 1];
+  std::partial_sum(out.first.begin(), out.first.end(), out.first.begin());
+  std::vector<std::int32_t> next(out.first.begin(), out.first.end() - 1);
+  out.order.resize(out.group_of.size());
+  for (std::size_t i = 0; i < out.group_of.size(); ++i)
+    out.order[static_cast<std::size_t>(next[static_cast<std::size_t>(out.group_of[i])]++)] = static_cast<std::int32_t>(i);
+}
+
+// group_by_key's numbering run by run of a common parent: false (and @p out unusable) as soon as a
+// parent comes back after a run of another.
+bool number_by_parent_runs(const std::vector<Eigen::Vector3i>& item_keys, int parent_bits, KeyGroups& out) {
+  const int side = 1 << parent_bits, mask = side - 1;
+  // Per child of the current parent, its group, valid while its stamp is the run's.
+  std::vector<std::int32_t> group_at(static_cast<std::size_t>(side) * side * side), stamp_at(group_at.size(), -1);
+  KeyNumbering parents;
+  std::int32_t run = -1;
+  Eigen::Vector3i parent = Eigen::Vector3i::Zero();
+  for (std::size_t i = 0; i < item_keys.size(); ++i) {
+    const Eigen::Vector3i& key = item_keys[i];
+    if (i > 0 && key == item_keys[i - 1]) {
+      out.group_of[i] = out.group_of[i - 1];
+      continue;
+    }
+    const Eigen::Vector3i p(key.x() >> parent_bits, key.y() >> parent_bits, key.z() >> parent_bits);
+    if (run < 0 || p != parent) {
+      const std::size_t before = parents.size();
+      parents.insert(pack_key(p));
+      if (parents.size() == before) return false;  // this parent had a run already
+      parent = p, ++run;
+    }
+    const auto child = static_cast<std::size_t>((key.x() & mask) | ((key.y() & mask) << parent_bits) | ((key.z() & mask) << (2 * parent_bits)));
+    if (stamp_at[child] != run) {
+      stamp_at[child] = run;
+      group_at[child] = static_cast<std::int32_t>(out.keys.size());
+      out.keys.push_back(key);
+    }
+    out.group_of[i] = group_at[child];
+  }
+  return true;
+}
+
+}  // namespace
+
 KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys) {
   KeyGroups out;
   out.group_of.resize(item_keys.size());
@@ -203,13 +251,15 @@ KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys) {
     out.group_of[i] = out.numbering.insert(pack_key(item_keys[i]));
     if (static_cast<std::size_t>(out.group_of[i]) == out.keys.size()) out.keys.push_back(item_keys[i]);
   }
-  out.first.assign(out.keys.size() + 1, 0);
-  for (const std::int32_t g : out.group_of) ++out.first[static_cast<std::size_t>(g) + 1];
-  std::partial_sum(out.first.begin(), out.first.end(), out.first.begin());
-  std::vector<std::int32_t> next(out.first.begin(), out.first.end() - 1);
-  out.order.resize(item_keys.size());
-  for (std::size_t i = 0; i < item_keys.size(); ++i)
-    out.order[static_cast<std::size_t>(next[static_cast<std::size_t>(out.group_of[i])]++)] = static_cast<std::int32_t>(i);
+  sort_by_group(out);
+  return out;
+}
+
+KeyGroups group_by_key_in_parent_runs(const std::vector<Eigen::Vector3i>& item_keys, int parent_bits) {
+  KeyGroups out;
+  out.group_of.resize(item_keys.size());
+  if (!number_by_parent_runs(item_keys, parent_bits, out)) return group_by_key(item_keys);
+  sort_by_group(out);
   return out;
 }
 

@@ -43,6 +43,12 @@ struct KeyGroups {
   std::vector<std::int32_t> order;     ///< item indices, group by group
 };
 [[nodiscard]] KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys);
+/// The same groups, numbers and order as group_by_key, but without the numbering (left empty): when
+/// the items come in runs of a common parent cell (each key shifted right by @p parent_bits, each
+/// parent in one run, as the map lists its 8^3-cell blocks), each run's keys are numbered with a
+/// dense array of the parent's children instead of a hash table of all keys; otherwise by group_by_key.
+/// @note @p parent_bits in [1, 4].
+[[nodiscard]] KeyGroups group_by_key_in_parent_runs(const std::vector<Eigen::Vector3i>& item_keys, int parent_bits);
 
 /// All cell offsets (not the centre) whose centres lie within @p radius of the centre's, x fastest,
 /// then y, then z: a radius search visits only these, never the whole map (the paper prunes octants;

@@ -28,7 +28,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 using common::pack_key;
-using regions_detail::group_by_key;
+using regions_detail::group_by_key_in_parent_runs;
 using regions_detail::KeyGroups;
 using regions_detail::neighbour_offsets;
 using regions_detail::NeighbourTable;
@@ -103,7 +103,8 @@ class CoarseCells {
     if (num_nodes > 0) reference_ = nodes.hot.front().head<3>();
     std::vector<Eigen::Vector3i> coarse_keys(num_nodes);
     for (std::size_t i = 0; i < num_nodes; ++i) coarse_keys[i] = coarse(nodes.keys[i]);
-    KeyGroups cells = group_by_key(coarse_keys);
+    // The map lists its nodes block by block, and its 8^3-cell blocks hold 4^3 coarse cells.
+    KeyGroups cells = group_by_key_in_parent_runs(coarse_keys, 2);
     moments_.resize(cells.keys.size());
     for (std::size_t i = 0; i < num_nodes; ++i)
       moments_[static_cast<std::size_t>(cells.group_of[i])].add(nodes.hot[i].head<3>() - reference_, nodes.hot[i].w());

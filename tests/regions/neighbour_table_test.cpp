@@ -133,5 +133,30 @@ TEST(GroupByKey, GroupsInFirstReachedOrderAndItemsStablyWithin) {
   }
 }
 
+// group_by_key_in_parent_runs against group_by_key: keys listed parent by parent (as the map lists
+// its blocks: the dense path), and the same keys shuffled so that parents come back (the fallback).
+TEST(GroupByKey, InParentRunsGivesTheSameGroupsWithOrWithoutRuns) {
+  std::mt19937 random(5);
+  std::uniform_int_distribution<int> coordinate(-12, 12);
+  std::vector<Eigen::Vector3i> keys;
+  for (int i = 0; i < 3000; ++i) keys.emplace_back(coordinate(random), coordinate(random), coordinate(random));
+  const auto parent_of = [](const Eigen::Vector3i& k) { return std::make_tuple(k.x() >> 2, k.y() >> 2, k.z() >> 2); };
+  std::vector<Eigen::Vector3i> by_parent = keys;
+  std::stable_sort(by_parent.begin(), by_parent.end(), [&](const Eigen::Vector3i& a, const Eigen::Vector3i& b) { return parent_of(a) < parent_of(b); });
+  for (const auto* input : {&by_parent, &keys}) {
+    const regions_detail::KeyGroups expected = group_by_key(*input);
+    const regions_detail::KeyGroups groups = regions_detail::group_by_key_in_parent_runs(*input, 2);
+    EXPECT_EQ(groups.group_of, expected.group_of);
+    EXPECT_EQ(groups.keys, expected.keys);
+    EXPECT_EQ(groups.first, expected.first);
+    EXPECT_EQ(groups.order, expected.order);
+  }
+  // Negative keys shift toward minus infinity: -1 and 0 are in different parents, -4 and -1 in one.
+  const regions_detail::KeyGroups edge = regions_detail::group_by_key_in_parent_runs(
+      {Eigen::Vector3i(-4, 0, 0), Eigen::Vector3i(-1, 0, 0), Eigen::Vector3i(-4, 0, 0), Eigen::Vector3i(0, 0, 0)}, 2);
+  EXPECT_EQ(edge.group_of, (std::vector<std::int32_t>{0, 1, 0, 2}));
+  EXPECT_TRUE(regions_detail::group_by_key_in_parent_runs({}, 2).keys.empty());
+}
+
 }  // namespace
 }  // namespace planemap
