@@ -811,9 +811,10 @@ class GridCells {
   std::vector<std::uint64_t> near_;  // per cell of the box: an entry in it or one of the 26 around
 };
 
-// The cell of a grid of @p cell_size [m] that @p node's mean falls in.
-Eigen::Vector3i grid_cell(const Growth& growth, std::int32_t node, double cell_size) {
-  return (growth.mean(node) / cell_size).array().floor().cast<int>().matrix();
+// The cell of a grid of cells 1 / @p inverse_cell_size [m] wide that @p node's mean falls in (a
+// division per coordinate took a third of the time of listing the cells of a scan's regions).
+Eigen::Vector3i grid_cell(const Growth& growth, std::int32_t node, double inverse_cell_size) {
+  return (growth.mean(node) * inverse_cell_size).array().floor().cast<int>().matrix();
 }
 
 // Appends (cell, owner) for each cell of a grid of @p cell_size that the means of @p nodes fall in,
@@ -821,8 +822,9 @@ Eigen::Vector3i grid_cell(const Growth& growth, std::int32_t node, double cell_s
 void list_cells(const Growth& growth, const std::vector<std::int32_t>& nodes, int owner, double cell_size,
                 common::FlatTable<int>& last_listed, std::vector<std::pair<std::uint64_t, int>>& entries) {
   std::uint64_t previous = ~std::uint64_t{0};
+  const double inverse_cell_size = 1.0 / cell_size;
   for (const std::int32_t node : nodes) {
-    const std::uint64_t cell = pack_key(grid_cell(growth, node, cell_size));
+    const std::uint64_t cell = pack_key(grid_cell(growth, node, inverse_cell_size));
     if (cell == previous) continue;  // successive nodes mostly share a cell
     previous = cell;
     const auto [listed, inserted] = last_listed.try_emplace(cell, owner);
@@ -929,12 +931,13 @@ void attach_line_nodes(Growth& growth, const RegionGrowingConfig& config) {
     list_cells(growth, region.nodes, r, cell_size, last_listed, entries);
   }
   const GridCells cells(std::move(entries));
+  const double inverse_cell_size = 1.0 / cell_size;
   const auto num_nodes = static_cast<std::int32_t>(growth.labels().size());
   for (std::int32_t node = 0; node < num_nodes; ++node) {
     if (!growth.free(node) || growth.reliable(node) || !growth.has_points(node)) continue;
     int best = -1;
     double best_distance = config.max_plane_distance;
-    cells.for_each_around(grid_cell(growth, node, cell_size), [&](int r) {
+    cells.for_each_around(grid_cell(growth, node, inverse_cell_size), [&](int r) {
       const Plane& plane = planes[static_cast<std::size_t>(r)];
       const double distance = std::abs(plane.normal.dot(growth.mean(node)) - plane.offset);
       if (distance <= best_distance) best_distance = distance, best = r;
