@@ -72,7 +72,8 @@ struct PointCells {
 bool make_cells(const std::vector<Eigen::Vector2d>& points, double cell, int pad, PointCells& out) {
   Eigen::Vector2d low = points.front(), high = low;
   for (const Eigen::Vector2d& p : points) low = low.cwiseMin(p), high = high.cwiseMax(p);
-  const Eigen::Vector2d extent = (high - low) / cell;
+  const double inverse_cell = 1.0 / cell;  // a multiplication per coordinate instead of a division
+  const Eigen::Vector2d extent = (high - low) * inverse_cell;
   const double cells = (extent.x() + 2.0 * pad + 2.0) * (extent.y() + 2.0 * pad + 2.0);
   if (!(cells <= kMaxCellsPerPoint * static_cast<double>(points.size()) && cells < 1.0e8)) return false;
   out.origin = low - Eigen::Vector2d::Constant(pad * cell);
@@ -82,8 +83,8 @@ bool make_cells(const std::vector<Eigen::Vector2d>& points, double cell, int pad
   out.x.resize(points.size()), out.y.resize(points.size());
   out.occupied.assign(static_cast<std::size_t>(out.nx) * out.ny, 0);
   for (std::size_t i = 0; i < points.size(); ++i) {
-    out.x[i] = static_cast<int>((points[i].x() - low.x()) / cell) + pad;
-    out.y[i] = static_cast<int>((points[i].y() - low.y()) / cell) + pad;
+    out.x[i] = static_cast<int>((points[i].x() - low.x()) * inverse_cell) + pad;
+    out.y[i] = static_cast<int>((points[i].y() - low.y()) * inverse_cell) + pad;
     out.occupied[static_cast<std::size_t>(out.y[i]) * out.nx + out.x[i]] = 1;
   }
   return true;

@@ -62,10 +62,10 @@ struct FlatNode {
 // would take in what lies between its arms.
 double alpha_for(const std::vector<FlatNode>& flat, const PlanarRegionConfig& config) {
   if (config.hull_alpha_spacing_factor <= 0.0 || flat.empty()) return config.hull.alpha_radius;
-  const double cell = 4.0 * config.map.resolution;
+  const double cell = 4.0 * config.map.resolution, inverse_cell = 1.0 / cell;
   common::DistinctCells cells;
   for (const FlatNode& node : flat) {
-    cells.add(static_cast<std::int64_t>(std::floor(node.mean.x() / cell)), static_cast<std::int64_t>(std::floor(node.mean.y() / cell)));
+    cells.add(static_cast<std::int64_t>(std::floor(node.mean.x() * inverse_cell)), static_cast<std::int64_t>(std::floor(node.mean.y() * inverse_cell)));
   }
   const auto footprint_cells = static_cast<double>(cells.distinct());
   const double spacing = std::sqrt(footprint_cells * cell * cell / static_cast<double>(flat.size()));
@@ -130,8 +130,9 @@ std::vector<Eigen::Vector2d> hull_samples(const std::vector<FlatNode>& flat, con
   const auto nx = static_cast<std::size_t>((high.x() - low.x()) / resolution) + 3;
   const auto ny = static_cast<std::size_t>((high.y() - low.y()) / resolution) + 3;
   if (nx * ny > kMaxGridCells) return all_rim();
+  const double inverse_resolution = 1.0 / resolution;
   const auto cell_of = [&](const Eigen::Vector2d& q) {  // >= 1 from the grid's edges
-    return static_cast<std::size_t>((q.y() - low.y()) / resolution) * nx + static_cast<std::size_t>((q.x() - low.x()) / resolution);
+    return static_cast<std::size_t>((q.y() - low.y()) * inverse_resolution) * nx + static_cast<std::size_t>((q.x() - low.x()) * inverse_resolution);
   };
   std::vector<char> occupied(nx * ny, 0);
   for (const FlatNode& node : flat) occupied[cell_of(node.mean)] = 1;

@@ -511,12 +511,12 @@ class Growth {
   [[nodiscard]] double footprint_area(const WorkingRegion& region) const {
     const Eigen::Vector3d& n = region.fit.normal;
     const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
-    const double cell = std::max(2.0 * config_.resolution, 0.5 * region.line_spacing);
+    const double cell = std::max(2.0 * config_.resolution, 0.5 * region.line_spacing), inverse_cell = 1.0 / cell;
     common::DistinctCells& cells = footprint_cells_;
     cells.clear();
     for (const std::int32_t node : region.nodes) {
       const Eigen::Vector3d p = packed_.hot[static_cast<std::size_t>(node)].head<3>() - region.fit.centroid;
-      cells.add(static_cast<std::int64_t>(std::floor(p.dot(u) / cell)), static_cast<std::int64_t>(std::floor(p.dot(v) / cell)));
+      cells.add(static_cast<std::int64_t>(std::floor(p.dot(u) * inverse_cell)), static_cast<std::int64_t>(std::floor(p.dot(v) * inverse_cell)));
     }
     return static_cast<double>(cells.distinct()) * cell * cell;
   }
