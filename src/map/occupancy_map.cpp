@@ -34,15 +34,23 @@ void require(bool ok, const std::string& message) {
 bool in_open_unit(double p) { return p > 0.0 && p < 1.0; }
 
 // Keeps the block of the last cell: consecutive cells of a ray or a scan line share blocks, so the
-// hash is probed only when a ray leaves the block, and not at all once neighbours are linked.
-// Marks each block it hands out as part of the scan.
+// hash is probed only when a ray or a scan line leaves the block for one that is not a face
+// neighbour, or for a face neighbour not yet linked. Marks each block it hands out as part of the scan.
 class BlockCursor {
  public:
   BlockCursor(BlockTable& table, std::vector<std::uint32_t>& touched) : table_(table), touched_(touched) {}
 
   Block& at(const Eigen::Vector3i& key) {
     const Eigen::Vector3i coord = map_internal::block_of(key);
-    if (block_ != nullptr && coord == block_->coord) return *block_;
+    if (block_ != nullptr) {
+      if (coord == block_->coord) return *block_;
+      // A scan line's next point mostly lies in the same block or across one of its faces.
+      const Eigen::Vector3i step = coord - block_->coord;
+      if (step.cwiseAbs().sum() == 1) {
+        const int dim = step.x() != 0 ? 0 : (step.y() != 0 ? 1 : 2);
+        return cross_face(dim, coord[dim]);
+      }
+    }
     return enter(*table_.blocks[table_.find_or_create(coord)]);
   }
 
@@ -50,6 +58,12 @@ class BlockCursor {
   Block& after_step(const Eigen::Vector3i& key, int dim) {
     const int coord = key[dim] >> map_internal::kBlockBits;
     if (coord == block_->coord[dim]) return *block_;
+    return cross_face(dim, coord);
+  }
+
+ private:
+  // The face neighbour of the current block at block coordinate @p coord along @p dim.
+  Block& cross_face(int dim, int coord) {
     const int side = 2 * dim + (coord > block_->coord[dim] ? 1 : 0);
     Block* next = block_->neighbor[static_cast<std::size_t>(side)];
     if (next == nullptr) {  // first crossing of this face: link both ways
@@ -62,7 +76,6 @@ class BlockCursor {
     return enter(*next);
   }
 
- private:
   Block& enter(Block& block) {
     block_ = &block;
     if (!block.in_scan) {
