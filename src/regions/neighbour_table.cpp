@@ -22,7 +22,14 @@ using common::pack_key;
 constexpr int kBlockBits = 4;
 constexpr int kBlock = 1 << kBlockBits;
 
-Eigen::Vector3i block_key(const Eigen::Vector3i& key) { return {key.x() >> kBlockBits, key.y() >> kBlockBits, key.z() >> kBlockBits}; }
+// The blocks are offset by half a block: a map's floor usually lies at z = 0, which with blocks at
+// multiples of 16 cells put its two layers of cells on both sides of a block boundary, every key in
+// the other layer's window too (3.0 windows per key on the head-LIDAR scan instead of 1.6).
+constexpr int kBlockShift = kBlock / 2;
+int block_of(int coordinate) { return (coordinate + kBlockShift) >> kBlockBits; }
+Eigen::Vector3i block_key(const Eigen::Vector3i& key) { return {block_of(key.x()), block_of(key.y()), block_of(key.z())}; }
+// The key of the first cell of @p block.
+Eigen::Vector3i block_origin(const Eigen::Vector3i& block) { return block * kBlock - Eigen::Vector3i::Constant(kBlockShift); }
 
 // The stencil as rows along x: per (dz, dy), the offsets dx in [-half, half], the centre excluded.
 // A key's rows are read from the window's row masks and packed side by side into 64-bit words
@@ -134,8 +141,7 @@ WindowMembers window_members(const BlockOrder& order, const BlockLookup& lookup,
   // reach touches: its own alone for a key deep enough inside (no lookup), else a few more.
   const auto for_each_window = [&](std::size_t b, std::size_t k, auto&& f) {
     const Eigen::Vector3i& key = order.sorted_keys[k];
-    const Eigen::Vector3i lo((key.x() - reach) >> kBlockBits, (key.y() - reach) >> kBlockBits, (key.z() - reach) >> kBlockBits);
-    const Eigen::Vector3i hi((key.x() + reach) >> kBlockBits, (key.y() + reach) >> kBlockBits, (key.z() + reach) >> kBlockBits);
+    const Eigen::Vector3i lo = block_key(key - Eigen::Vector3i::Constant(reach)), hi = block_key(key + Eigen::Vector3i::Constant(reach));
     if (lo == hi) {
       f(b);
       return;
@@ -326,7 +332,7 @@ NeighbourTable::NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double 
   const KeyGroups& blocks = order.groups;
   for (std::size_t b = 0; b < blocks.keys.size(); ++b) {
     // The window: every key of this block and of the blocks around it that lies within reach.
-    const Eigen::Vector3i origin = blocks.keys[b] * kBlock - Eigen::Vector3i::Constant(stencil.reach);
+    const Eigen::Vector3i origin = block_origin(blocks.keys[b]) - Eigen::Vector3i::Constant(stencil.reach);
     for (std::uint32_t m = windows.begin[b]; m < windows.begin[b + 1]; ++m) {
       const auto k = static_cast<std::size_t>(windows.members[m]);
       window.set(order.sorted_keys[k] - origin, blocks.order[k]);

@@ -75,10 +75,13 @@ TEST(NeighbourTable, MatchesABruteForceSearchForEveryStencil) {
 }
 
 TEST(NeighbourTable, KeysOnBlockEdgesAndFarApart) {
-  // A line across block boundaries (x = -17 .. 17 crosses 16-cell blocks at -16, 0, 16) and two
-  // isolated keys millions of cells away.
+  // A line across block boundaries (x = -17 .. 17 crosses the 16-cell blocks, offset by half a
+  // block, at -8 and 8), a floor's two layers z = -1, 0 on both sides of the unshifted boundary, and
+  // two isolated keys millions of cells away.
   std::vector<Eigen::Vector3i> keys;
   for (int x = -17; x <= 17; ++x) keys.emplace_back(x, -1, 15);
+  for (int x = -10; x <= 10; x += 2)
+    for (int y = 6; y <= 10; ++y) keys.emplace_back(x, y, x % 4 == 0 ? -1 : 0), keys.emplace_back(x + 1, y, -8);
   keys.emplace_back(1 << 19, -(1 << 19), 3);
   keys.emplace_back((1 << 19) - 2, -(1 << 19), 3);
   expect_matches_brute_force(keys, 2.5);
