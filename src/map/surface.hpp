@@ -22,18 +22,19 @@ struct Moments {
 
   void add(const Eigen::Vector3d& d) noexcept;
   void clear() noexcept { *this = Moments{}; }
+  // Both multiply by 1 / count instead of dividing each sum: every update reads every node's.
   [[nodiscard]] Eigen::Vector3d mean() const noexcept {
     if (count == 0) return Eigen::Vector3d::Zero();
-    return Eigen::Vector3d(sum[0], sum[1], sum[2]) / static_cast<double>(count);
+    return Eigen::Vector3d(sum[0], sum[1], sum[2]) * (1.0 / static_cast<double>(count));
   }
   /// Population (1/n); zero when count == 0.
   [[nodiscard]] Eigen::Matrix3d covariance() const noexcept {
     if (count == 0) return Eigen::Matrix3d::Zero();
     // E[x x^T] - E[x] E[x]^T, its 6 distinct entries once each.
-    const double n = static_cast<double>(count);
-    const double mx = sum[0] / n, my = sum[1] / n, mz = sum[2] / n;
-    const double xx = sum_sq[0] / n - mx * mx, xy = sum_sq[1] / n - mx * my, xz = sum_sq[2] / n - mx * mz;
-    const double yy = sum_sq[3] / n - my * my, yz = sum_sq[4] / n - my * mz, zz = sum_sq[5] / n - mz * mz;
+    const double inv = 1.0 / static_cast<double>(count);
+    const double mx = sum[0] * inv, my = sum[1] * inv, mz = sum[2] * inv;
+    const double xx = sum_sq[0] * inv - mx * mx, xy = sum_sq[1] * inv - mx * my, xz = sum_sq[2] * inv - mx * mz;
+    const double yy = sum_sq[3] * inv - my * my, yz = sum_sq[4] * inv - my * mz, zz = sum_sq[5] * inv - mz * mz;
     Eigen::Matrix3d covariance;
     covariance << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     return covariance;
