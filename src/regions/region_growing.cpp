@@ -84,10 +84,11 @@ struct Moments {
   }
   /// Covariance of the weighted means (count > 0).
   [[nodiscard]] Eigen::Matrix3d covariance() const {
-    const Eigen::Vector3d mean = sum / count;
+    const double inverse_count = 1.0 / count;  // a multiplication per entry, not a division: one per local surface
+    const Eigen::Vector3d mean = sum * inverse_count;
     Eigen::Matrix3d c;
     c << xx, xy, xz, xy, yy, yz, xz, yz, zz;
-    return c / count - mean * mean.transpose();
+    return c * inverse_count - mean * mean.transpose();
   }
 };
 
