@@ -378,7 +378,11 @@ class Growth {
   Growth(const std::vector<SurfaceNode>& nodes, const RegionGrowingConfig& config)
       : nodes_(nodes), config_(config), stencils_(config), packed_(nodes), coarse_(packed_, stencils_.sparse_coarse_reach),
         neighbours_(packed_.keys, stencils_.table_radius), normal_limits_(config), label_(nodes.size(), -1),
-        surfaces_(local_surfaces(packed_, neighbours_, coarse_, stencils_, config)) {}
+        surfaces_(local_surfaces(packed_, neighbours_, coarse_, stencils_, config)) {
+    // Only the index builders and the local surfaces read the keys and normals.
+    std::vector<Eigen::Vector3i>().swap(packed_.keys);
+    std::vector<Eigen::Vector3d>().swap(packed_.normals);
+  }
 
   std::vector<WorkingRegion> regions;
 
