@@ -196,10 +196,6 @@ void grow_storage(std::unique_ptr<T[]>& storage, std::size_t used, std::size_t c
   storage = std::move(grown);
 }
 
-}  // namespace
-
-namespace {
-
 // The counting sort of group_by_key: first and order from group_of.
 void sort_by_group(KeyGroups& out) {
   out.first.assign(out.keys.size() + 1, 0);
@@ -262,6 +258,9 @@ KeyGroups group_by_key(const std::vector<Eigen::Vector3i>& item_keys) {
 }
 
 KeyGroups group_by_key_in_parent_runs(const std::vector<Eigen::Vector3i>& item_keys, int parent_bits) {
+  if (parent_bits < 1 || parent_bits > 4) {
+    throw InvalidArgument("group_by_key_in_parent_runs: parent_bits must be in [1, 4], got " + std::to_string(parent_bits));
+  }
   KeyGroups out;
   out.group_of.resize(item_keys.size());
   if (!number_by_parent_runs(item_keys, parent_bits, out)) return group_by_key(item_keys);

@@ -47,7 +47,7 @@ struct KeyGroups {
 /// the items come in runs of a common parent cell (each key shifted right by @p parent_bits, each
 /// parent in one run, as the map lists its 8^3-cell blocks), each run's keys are numbered with a
 /// dense array of the parent's children instead of a hash table of all keys; otherwise by group_by_key.
-/// @note @p parent_bits in [1, 4].
+/// @throws InvalidArgument for @p parent_bits outside [1, 4].
 [[nodiscard]] KeyGroups group_by_key_in_parent_runs(const std::vector<Eigen::Vector3i>& item_keys, int parent_bits);
 
 /// All cell offsets (not the centre) whose centres lie within @p radius of the centre's, x fastest,

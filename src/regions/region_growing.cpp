@@ -97,7 +97,7 @@ struct Moments {
 // each cell keeps the moments of its nodes so that a wide local plane costs 33 additions.
 class CoarseCells {
  public:
-  // The nodes grouped by coarse cell (group_by_key), each cell's moments, its neighbour list.
+  // The nodes grouped by coarse cell, each cell's moments, its neighbour list.
   /// @p reach: the sparse stencil's radius in coarse cells.
   CoarseCells(const PackedNodes& nodes, double reach) {
     const std::size_t num_nodes = nodes.keys.size();
@@ -816,8 +816,9 @@ class GridCells {
   std::vector<std::uint64_t> near_;  // per cell of the box: an entry in it or one of the 26 around
 };
 
-// The cell of a grid of cells 1 / @p inverse_cell_size [m] wide that @p node's mean falls in (a
-// division per coordinate took a third of the time of listing the cells of a scan's regions).
+// The cell of a grid of cells 1 / @p inverse_cell_size [m] wide that @p node's mean falls in: a
+// multiplication per coordinate, not a division (the join and the attachment list every region
+// node's cell).
 Eigen::Vector3i grid_cell(const Growth& growth, std::int32_t node, double inverse_cell_size) {
   return (growth.mean(node) * inverse_cell_size).array().floor().cast<int>().matrix();
 }

@@ -159,6 +159,8 @@ TEST(GroupByKey, InParentRunsGivesTheSameGroupsWithOrWithoutRuns) {
       {Eigen::Vector3i(-4, 0, 0), Eigen::Vector3i(-1, 0, 0), Eigen::Vector3i(-4, 0, 0), Eigen::Vector3i(0, 0, 0)}, 2);
   EXPECT_EQ(edge.group_of, (std::vector<std::int32_t>{0, 1, 0, 2}));
   EXPECT_TRUE(regions_detail::group_by_key_in_parent_runs({}, 2).keys.empty());
+  EXPECT_THROW((void)regions_detail::group_by_key_in_parent_runs(keys, 0), InvalidArgument);
+  EXPECT_THROW((void)regions_detail::group_by_key_in_parent_runs(keys, 5), InvalidArgument);
 }
 
 }  // namespace
