@@ -57,7 +57,8 @@ struct KeyGroups {
 
 /// Every key's neighbours within a radius, found once and listed with their squared offsets in
 /// cells: a later pass filters a key's short list instead of probing each stencil cell in a hash
-/// table. The lists are found block by block: the keys of a 16^3 block and of the blocks around it
+/// table. The lists are found block by block (16^3 blocks, offset by half a block so that a floor at
+/// z = 0 lies inside one layer of them): the keys of a block and of the blocks around it
 /// within the stencil's reach are written into a dense window (the block and its apron) with an
 /// occupancy bit mask per window row, and each key of the block gathers its stencil's rows from the
 /// masks into 64-bit words and lists their set bits, touching only the occupied cells (a head-LIDAR map node has ~14 of the 80 cells of a
