@@ -19,6 +19,20 @@ option(PLANEMAP_BUILD_EXAMPLES "Build the examples" OFF)
 option(PLANEMAP_BUILD_PYTHON "Build the Python extension module" OFF)
 option(PLANEMAP_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; docs/HARDENING.md)" OFF)
 option(PLANEMAP_WARNINGS_AS_ERRORS "Treat warnings as errors on planemap's own targets" ON)
+option(PLANEMAP_X86_64_V2 "On x86-64, compile planemap for x86-64-v2 (SSE4.2 and POPCNT: every x86-64 CPU since 2009); OFF for the plain x86-64 baseline" ON)
+
+# x86-64-v2 turns std::floor (cell keys, grids) and std::popcount (the map's block masks) into one
+# instruction each, where the x86-64 baseline calls or emulates them: about 6 % off a head-LIDAR
+# update (docs/BENCHMARKS.md). It adds no fused multiply-add (that is x86-64-v3), so every
+# floating-point result is the baseline's. Only planemap's own targets get the flag; it is not
+# exported to projects that link planemap.
+if(PLANEMAP_X86_64_V2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=x86-64-v2 PLANEMAP_COMPILER_HAS_X86_64_V2)
+  if(PLANEMAP_COMPILER_HAS_X86_64_V2)
+    add_compile_options(-march=x86-64-v2)
+  endif()
+endif()
 
 include(GNUInstallDirs)
 include(cmake/PlanemapWarnings.cmake)

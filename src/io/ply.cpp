@@ -203,7 +203,11 @@ const PlyElement& vertex_element(const std::filesystem::path& file, const PlyHea
 
 // ---- binary ----
 
-void swap_bytes(std::uint8_t* p, int size) noexcept { std::reverse(p, p + size); }
+// A loop of swaps rather than std::reverse, which GCC 12 at -march=x86-64-v2 reports as writing past
+// the 8-byte buffers it is given (a false -Wstringop-overflow).
+void swap_bytes(std::uint8_t* p, int size) noexcept {
+  for (int i = 0, j = size - 1; i < j; ++i, --j) std::swap(p[i], p[j]);
+}
 
 std::uint64_t load_count(const std::uint8_t* p, ScalarType type, bool swap) {
   std::uint8_t bytes[8];

@@ -566,9 +566,16 @@ void OccupancyMap::for_each_occupied_surface(
   });
 }
 
+namespace {
+
+// How far from the map origin float map coordinates keep the cell size: 2^19 cells.
+double map_origin_limit(double resolution) { return std::ldexp(resolution, 19); }
+
+}  // namespace
+
 void require_near_map_origin(const Eigen::Vector3d& point_map, double resolution, const std::string& context, const std::string& what) {
   // Checked in double, before a float cast could hide it.
-  const double limit = std::ldexp(resolution, 19);
+  const double limit = map_origin_limit(resolution);
   if (point_map.cwiseAbs().maxCoeff() < limit) return;
   throw InvalidArgument(context + ": " + what + " at (" + std::to_string(point_map.x()) + ", " + std::to_string(point_map.y()) + ", " +
                         std::to_string(point_map.z()) + ") m in the map frame is beyond " + std::to_string(limit) +
@@ -580,11 +587,14 @@ MapFrameScan to_map_frame(const PointCloud& cloud, const std::vector<std::size_t
                           double resolution, const std::string& context) {
   MapFrameScan scan;
   const Eigen::Isometry3d T_map_points = T_map_cloud * Eigen::Translation3d(cloud.origin);
-  scan.points.reserve(indices.size());
-  for (const std::size_t i : indices) {
-    const Eigen::Vector3d p = T_map_points * cloud.points[i].cast<double>();
-    require_near_map_origin(p, resolution, context, "a point");
-    scan.points.push_back(p.cast<float>());
+  scan.points.resize(indices.size());
+  // The check inline, require_near_map_origin only for its message: a call per point built the
+  // message's std::string argument each time (~80 instructions a point).
+  const double limit = map_origin_limit(resolution);
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    const Eigen::Vector3d p = T_map_points * cloud.points[indices[k]].cast<double>();
+    if (!(p.cwiseAbs().maxCoeff() < limit)) require_near_map_origin(p, resolution, context, "a point");
+    scan.points[k] = p.cast<float>();
   }
   scan.sensor = T_map_points * cloud.sensor_origin();  // like the points, relative to origin
   require_near_map_origin(scan.sensor, resolution, context, "the sensor");
