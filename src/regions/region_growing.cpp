@@ -172,15 +172,24 @@ struct PlaneSums {
 
   [[nodiscard]] double count() const noexcept { return means.count; }
   void add(const SurfaceNode& node) {
-    if (nodes == 0) reference = node.mean;
+    add_mean(node.mean, node.num_points);
+    add_within(node);
+  }
+  /// The node's mean and point count: all that the plane itself needs.
+  void add_mean(const Eigen::Vector3d& mean, double points) {
+    if (nodes == 0) reference = mean;
+    means.add(mean - reference, points);
+    ++nodes;
+  }
+  /// The rest of add(): the spread within the node and the sensor side. Summed in the same order
+  /// as add_mean, later, they are the same sums.
+  void add_within(const SurfaceNode& node) {
     const double n = node.num_points;
-    means.add(node.mean - reference, n);
     const Eigen::Matrix3d& c = node.covariance;
     covariance[0] += n * c(0, 0), covariance[1] += n * c(0, 1), covariance[2] += n * c(0, 2);
     covariance[3] += n * c(1, 1), covariance[4] += n * c(1, 2), covariance[5] += n * c(2, 2);
     if (node.has_normal) normal_sum += node.normal;  // sensor-facing; a node without one has no say
     view_sum += n * node.to_sensor;
-    ++nodes;
   }
   /// The points' spread within their nodes, averaged: sum of n C over the points.
   [[nodiscard]] Eigen::Matrix3d within_nodes() const {
@@ -386,10 +395,21 @@ class Growth {
 
   std::vector<WorkingRegion> regions;
 
+  /// Adds @p node to @p region while regions grow: its mean and count from the packed copy, which the
+  /// additive rule has just read; the rest of its sums waits for finish_growth(). Growth's plane
+  /// needs only the means (its normal's sign, which the rest would fix, is not used while growing),
+  /// and reading each joining node's whole SurfaceNode here was a cache miss in the loop's chain.
   void add(int region, std::int32_t node) {
     label_[static_cast<std::size_t>(node)] = region;
-    regions[static_cast<std::size_t>(region)].nodes.push_back(node);
-    regions[static_cast<std::size_t>(region)].sums.add(nodes_[static_cast<std::size_t>(node)]);
+    WorkingRegion& r = regions[static_cast<std::size_t>(region)];
+    r.nodes.push_back(node);
+    const Eigen::Vector4d& hot = packed_.hot[static_cast<std::size_t>(node)];
+    r.sums.add_mean(hot.head<3>(), hot.w());
+  }
+  /// Completes the sums of every region after growing, over its nodes in the order they joined.
+  void finish_growth() {
+    for (WorkingRegion& r : regions)
+      for (const std::int32_t node : r.nodes) r.sums.add_within(nodes_[static_cast<std::size_t>(node)]);
   }
 
   /// Makes @p node a member of @p region that shapes its polygons and labels but not its plane (no
@@ -1090,6 +1110,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
   restore_regions(growth, regions_, region_keys_);
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) growth.grow(r);
   grow_from_seeds(growth, nodes.size());
+  growth.finish_growth();
   join_scan_lines(growth, config_);
   apply_thresholds(growth, config_);
   merge_regions(growth, config_);
