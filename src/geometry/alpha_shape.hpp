@@ -25,8 +25,9 @@ struct AlphaBoundary {
 
 /// The points of @p points that the regularized alpha shape of radius @p alpha_radius needs: its
 /// boundary edges are exactly those of all of @p points (alpha_support.cpp says why). Keeps every
-/// point within about alpha_radius of a gap in the points and one per cell of 0.7 alpha_radius
-/// deeper inside; all of @p points when they are fewer than 512 or spread too thinly for the grid.
+/// point within about alpha_radius of a gap in the points and about one per square of 1.06
+/// alpha_radius deeper inside; all of @p points when they are fewer than 512 or spread too thinly
+/// for the grid.
 [[nodiscard]] std::vector<Eigen::Vector2d> alpha_shape_support(const std::vector<Eigen::Vector2d>& points,
                                                                double alpha_radius);
 

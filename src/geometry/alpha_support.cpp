@@ -27,7 +27,6 @@ namespace planemap::geometry::detail {
 namespace {
 
 constexpr int kWindow = 3;  // m: the windows are 3 x 3 cells, f = sqrt(2) a / 4
-constexpr int kBlock = 2;   // one point per 2 x 2 cells deep inside: every 3 x 3 window holds a whole block
 constexpr std::size_t kMinPoints = 512;  // fewer: the grid costs more than the points it would save
 constexpr double kMaxCellsPerPoint = 64.0;
 
@@ -90,21 +89,51 @@ bool make_cells(const std::vector<Eigen::Vector2d>& points, double cell, int pad
   return true;
 }
 
-// Per block of kBlock x kBlock cells, the point nearest its centre among those not already kept.
-std::vector<std::int32_t> block_representatives(const std::vector<Eigen::Vector2d>& points, const PointCells& cells,
-                                                const std::vector<char>& kept) {
-  const int bx = cells.nx / kBlock + 1, by = cells.ny / kBlock + 1;
-  std::vector<std::int32_t> best(static_cast<std::size_t>(bx) * by, -1);
-  std::vector<double> best_d2(best.size(), 0.0);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (kept[i]) continue;
-    const int block_x = cells.x[i] / kBlock, block_y = cells.y[i] / kBlock;
-    const std::size_t b = static_cast<std::size_t>(block_y) * bx + block_x;
-    const Eigen::Vector2d centre = cells.origin + (Eigen::Vector2d(block_x, block_y) * kBlock + Eigen::Vector2d::Constant(0.5 * kBlock)) * cells.cell;
-    const double d2 = (points[i] - centre).squaredNorm();
-    if (best[b] < 0 || d2 < best_d2[b]) best[b] = static_cast<std::int32_t>(i), best_d2[b] = d2;
+// (2): the windows in row order, x fastest; each that holds a point of P but none of Q gets one,
+// its point nearest the window's far corner (x + m, y + m): of its points, the one in the most
+// windows still to come. Each window sees the points given to those before it, and giving a point
+// empties no window, so afterwards no window that holds a point of P is empty of Q. Deep inside a
+// dense region this keeps about one point per window (3 x 3 cells, 1.06 a wide); the one point
+// per 2 x 2 cells this replaced, with every point of a window left empty given back, kept 40 % more
+// of the head-LIDAR ground's points (18,913 -> 13,449 of 63,301).
+void cover_windows(const std::vector<Eigen::Vector2d>& points, const PointCells& cells, const BoxCounts& in_p,
+                   std::vector<char>& kept) {
+  const int nx = cells.nx, ny = cells.ny, last = kWindow - 1;
+  const auto cell_index = [nx](int x, int y) { return static_cast<std::size_t>(y) * nx + x; };
+  std::vector<char> in_q_cell(static_cast<std::size_t>(nx) * ny, 0);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (kept[i]) in_q_cell[cell_index(cells.x[i], cells.y[i])] = 1;
+  const BoxCounts in_q(nx, ny, [&](int x, int y) { return in_q_cell[cell_index(x, y)] != 0; });
+  // The points by cell (a counting sort).
+  std::vector<std::int32_t> first(in_q_cell.size() + 1, 0), by_cell(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) ++first[cell_index(cells.x[i], cells.y[i]) + 1];
+  for (std::size_t c = 1; c < first.size(); ++c) first[c] += first[c - 1];
+  std::vector<std::int32_t> next(first.begin(), first.end() - 1);
+  for (std::size_t i = 0; i < points.size(); ++i) by_cell[static_cast<std::size_t>(next[cell_index(cells.x[i], cells.y[i])]++)] = static_cast<std::int32_t>(i);
+  for (int y = 0; y + last < ny; ++y) {
+    for (int x = 0; x + last < nx; ++x) {
+      if (in_q.count(x, y, x + last, y + last) > 0 || in_p.count(x, y, x + last, y + last) == 0) continue;
+      bool covered = false;  // by a point given to an earlier window
+      for (int v = y; v <= y + last && !covered; ++v)
+        for (int u = x; u <= x + last; ++u) covered = covered || in_q_cell[cell_index(u, v)] != 0;
+      if (covered) continue;
+      const Eigen::Vector2d corner = cells.origin + Eigen::Vector2d(x + kWindow, y + kWindow) * cells.cell;
+      std::int32_t best = -1;
+      double best_d2 = 0.0;
+      for (int v = y; v <= y + last; ++v) {
+        for (int u = x; u <= x + last; ++u) {
+          const std::size_t c = cell_index(u, v);
+          for (std::int32_t k = first[c]; k < first[c + 1]; ++k) {
+            const std::int32_t i = by_cell[static_cast<std::size_t>(k)];
+            const double d2 = (points[static_cast<std::size_t>(i)] - corner).squaredNorm();
+            if (best < 0 || d2 < best_d2) best = i, best_d2 = d2;
+          }
+        }
+      }
+      kept[static_cast<std::size_t>(best)] = 1;
+      in_q_cell[cell_index(cells.x[static_cast<std::size_t>(best)], cells.y[static_cast<std::size_t>(best)])] = 1;
+    }
   }
-  return best;
 }
 
 }  // namespace
@@ -129,24 +158,11 @@ std::vector<Eigen::Vector2d> alpha_shape_support(const std::vector<Eigen::Vector
     const int x = cells.x[i], y = cells.y[i];
     kept[i] = static_cast<char>(gaps.count(x - reach - last, y - reach - last, x + reach, y + reach) > 0);
   }
-  // Deeper inside, one point per block.
-  for (const std::int32_t i : block_representatives(points, cells, kept))
-    if (i >= 0) kept[static_cast<std::size_t>(i)] = 1;
-  // (2): every window left empty that was not a gap gets its points back (once is enough: adding
-  // points empties no window).
-  std::vector<char> in_q_cell(static_cast<std::size_t>(nx) * ny, 0);
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (kept[i]) in_q_cell[static_cast<std::size_t>(cells.y[i]) * nx + cells.x[i]] = 1;
-  const BoxCounts in_q(nx, ny, [&](int x, int y) { return in_q_cell[static_cast<std::size_t>(y) * nx + x] != 0; });
-  const BoxCounts emptied(nx, ny, [&](int x, int y) {
-    return x + last < nx && y + last < ny && window_empty(in_q, x, y) && !window_empty(in_p, x, y);
-  });
+  cover_windows(points, cells, in_p, kept);
   std::vector<Eigen::Vector2d> support;
   support.reserve(points.size() / 2);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const int x = cells.x[i], y = cells.y[i];
-    if (kept[i] || emptied.count(x - last, y - last, x, y) > 0) support.push_back(points[i]);
-  }
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (kept[i]) support.push_back(points[i]);
   return support;
 }
 

@@ -57,7 +57,7 @@ TEST(AlphaShapeSupport, DenseHoledPatchKeepsItsShapeFromUnderHalfItsPoints) {
   const std::vector<Eigen::Vector2d> points = holed_patch(0.02, 11);
   for (const double alpha : {0.05, 0.073, 0.12}) {
     const double share = expect_same_shape(points, alpha, "holed patch");
-    EXPECT_LT(share, 0.45) << alpha;  // the interior thinned to one point per 0.7 alpha cell
+    EXPECT_LT(share, 0.30) << alpha;  // the interior thinned to about one point per 1.06 alpha window (22-27 % kept)
   }
 }
 
