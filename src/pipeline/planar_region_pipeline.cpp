@@ -36,15 +36,17 @@ RegionGrowingConfig growing_config(const PlanarRegionConfig& config) {
 void surface_nodes(const OccupancyMap& map, std::vector<SurfaceNode>& nodes) {
   nodes.clear();
   if (nodes.capacity() < map.num_surfaces()) nodes.reserve(map.num_surfaces() + map.num_surfaces() / 4);
+  // Each record written once, whole: emplace_back() and then the fields wrote most of it twice
+  // (its default values first, with a rep stos per node).
   map.for_each_occupied_surface([&](const NodeStatistics& statistics, const std::optional<Eigen::Vector3d>& normal) {
-    SurfaceNode& surface = nodes.emplace_back();
-    surface.key = statistics.key;
-    surface.mean = statistics.mean;
-    surface.covariance = statistics.covariance;
-    surface.num_points = statistics.point_count;
-    surface.has_normal = normal.has_value();
-    if (surface.has_normal) surface.normal = *normal;
-    if (statistics.view_sum.squaredNorm() > 0.0) surface.to_sensor = statistics.view_sum.normalized();
+    const bool seen = statistics.view_sum.squaredNorm() > 0.0;
+    nodes.push_back(SurfaceNode{.key = statistics.key,
+                                .mean = statistics.mean,
+                                .covariance = statistics.covariance,
+                                .normal = normal.value_or(Eigen::Vector3d::UnitZ()),
+                                .num_points = statistics.point_count,
+                                .has_normal = normal.has_value(),
+                                .to_sensor = seen ? Eigen::Vector3d(statistics.view_sum.normalized()) : Eigen::Vector3d::Zero()});
   });
 }
 
