@@ -18,8 +18,10 @@
 // points, so the convex hulls agree too), and the shape and its boundary edges are the same.
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "geometry/alpha_shape.hpp"
 
@@ -63,7 +65,7 @@ struct PointCells {
   double cell = 0.0;
   int nx = 0, ny = 0;
   std::vector<int> x, y;  // per point
-  std::vector<char> occupied;  // per cell, row-major
+  std::vector<char> occupied;  // per cell, row-major, and one byte more
   [[nodiscard]] bool is_occupied(int cx, int cy) const { return occupied[static_cast<std::size_t>(cy) * nx + cx] != 0; }
 };
 
@@ -80,7 +82,7 @@ bool make_cells(const std::vector<Eigen::Vector2d>& points, double cell, int pad
   out.nx = static_cast<int>(extent.x()) + 2 * pad + 2;
   out.ny = static_cast<int>(extent.y()) + 2 * pad + 2;
   out.x.resize(points.size()), out.y.resize(points.size());
-  out.occupied.assign(static_cast<std::size_t>(out.nx) * out.ny, 0);
+  out.occupied.assign(static_cast<std::size_t>(out.nx) * out.ny + 1, 0);  // a byte past the last cell: cover_windows reads rows by 4 bytes
   for (std::size_t i = 0; i < points.size(); ++i) {
     out.x[i] = static_cast<int>((points[i].x() - low.x()) * inverse_cell) + pad;
     out.y[i] = static_cast<int>((points[i].y() - low.y()) * inverse_cell) + pad;
@@ -96,27 +98,33 @@ bool make_cells(const std::vector<Eigen::Vector2d>& points, double cell, int pad
 // dense region this keeps about one point per window (3 x 3 cells, 1.06 a wide); the one point
 // per 2 x 2 cells this replaced, with every point of a window left empty given back, kept 40 % more
 // of the head-LIDAR ground's points (18,913 -> 13,449 of 63,301).
-void cover_windows(const std::vector<Eigen::Vector2d>& points, const PointCells& cells, const BoxCounts& in_p,
-                   std::vector<char>& kept) {
+void cover_windows(const std::vector<Eigen::Vector2d>& points, const PointCells& cells, std::vector<char>& kept) {
+  static_assert(kWindow == 3, "a window's row is read as one 4-byte word");
   const int nx = cells.nx, ny = cells.ny, last = kWindow - 1;
   const auto cell_index = [nx](int x, int y) { return static_cast<std::size_t>(y) * nx + x; };
-  std::vector<char> in_q_cell(static_cast<std::size_t>(nx) * ny, 0);
+  std::vector<char> in_q_cell(static_cast<std::size_t>(nx) * ny + 1, 0);  // a byte past the last cell, as occupied
   for (std::size_t i = 0; i < points.size(); ++i)
     if (kept[i]) in_q_cell[cell_index(cells.x[i], cells.y[i])] = 1;
-  const BoxCounts in_q(nx, ny, [&](int x, int y) { return in_q_cell[cell_index(x, y)] != 0; });
+  // Whether a window holds a flagged cell: its three rows' three cells, each row one word.
+  const auto window_has = [&](const std::vector<char>& flags, int x, int y) {
+    constexpr std::uint32_t kThreeCells = std::endian::native == std::endian::little ? 0x00FFFFFFU : 0xFFFFFF00U;
+    std::uint32_t rows = 0;
+    for (int v = y; v <= y + last; ++v) {
+      std::uint32_t word = 0;
+      std::memcpy(&word, flags.data() + cell_index(x, v), sizeof(word));
+      rows |= word;
+    }
+    return (rows & kThreeCells) != 0U;
+  };
   // The points by cell (a counting sort).
-  std::vector<std::int32_t> first(in_q_cell.size() + 1, 0), by_cell(points.size());
+  std::vector<std::int32_t> first(static_cast<std::size_t>(nx) * ny + 1, 0), by_cell(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) ++first[cell_index(cells.x[i], cells.y[i]) + 1];
   for (std::size_t c = 1; c < first.size(); ++c) first[c] += first[c - 1];
   std::vector<std::int32_t> next(first.begin(), first.end() - 1);
   for (std::size_t i = 0; i < points.size(); ++i) by_cell[static_cast<std::size_t>(next[cell_index(cells.x[i], cells.y[i])]++)] = static_cast<std::int32_t>(i);
   for (int y = 0; y + last < ny; ++y) {
     for (int x = 0; x + last < nx; ++x) {
-      if (in_q.count(x, y, x + last, y + last) > 0 || in_p.count(x, y, x + last, y + last) == 0) continue;
-      bool covered = false;  // by a point given to an earlier window
-      for (int v = y; v <= y + last && !covered; ++v)
-        for (int u = x; u <= x + last; ++u) covered = covered || in_q_cell[cell_index(u, v)] != 0;
-      if (covered) continue;
+      if (window_has(in_q_cell, x, y) || !window_has(cells.occupied, x, y)) continue;
       const Eigen::Vector2d corner = cells.origin + Eigen::Vector2d(x + kWindow, y + kWindow) * cells.cell;
       std::int32_t best = -1;
       double best_d2 = 0.0;
@@ -158,7 +166,7 @@ std::vector<Eigen::Vector2d> alpha_shape_support(const std::vector<Eigen::Vector
     const int x = cells.x[i], y = cells.y[i];
     kept[i] = static_cast<char>(gaps.count(x - reach - last, y - reach - last, x + reach, y + reach) > 0);
   }
-  cover_windows(points, cells, in_p, kept);
+  cover_windows(points, cells, kept);
   std::vector<Eigen::Vector2d> support;
   support.reserve(points.size() / 2);
   for (std::size_t i = 0; i < points.size(); ++i)
