@@ -843,21 +843,31 @@ Eigen::Vector3i grid_cell(const Growth& growth, std::int32_t node, double invers
   return (growth.mean(node) * inverse_cell_size).array().floor().cast<int>().matrix();
 }
 
-// Appends (cell, owner) for each cell of a grid of @p cell_size that the means of @p nodes fall in,
-// once: owners list their nodes one after another, so a cell last listed by this owner is skipped.
-void list_cells(const Growth& growth, const std::vector<std::int32_t>& nodes, int owner, double cell_size,
-                common::FlatTable<int>& last_listed, std::vector<std::pair<std::uint64_t, int>>& entries) {
+// (cell, owner) for each cell of a grid of @p cell_size that the means of a region's nodes fall in,
+// the owner @p owner_of_region[region] (-1: none), mostly once (GridCells drops repeats). The nodes
+// are read in memory order, by their labels: GridCells keeps a sorted set, whatever the order, and
+// each region's own order (as it grew) missed the cache on most nodes' means.
+std::vector<std::pair<std::uint64_t, int>> list_cells(const Growth& growth, const std::vector<int>& owner_of_region, double cell_size) {
+  std::vector<std::pair<std::uint64_t, int>> entries;
+  common::FlatTable<int> last_listed;  // cell -> the last owner that listed it
   std::uint64_t previous = ~std::uint64_t{0};
+  int previous_owner = -1;
   const double inverse_cell_size = 1.0 / cell_size;
-  for (const std::int32_t node : nodes) {
-    const std::uint64_t cell = pack_key(grid_cell(growth, node, inverse_cell_size));
-    if (cell == previous) continue;  // successive nodes mostly share a cell
-    previous = cell;
+  const std::vector<std::int32_t>& labels = growth.labels();
+  for (std::size_t node = 0; node < labels.size(); ++node) {
+    const int region = labels[node];
+    if (region < 0) continue;
+    const int owner = owner_of_region[static_cast<std::size_t>(region)];
+    if (owner < 0) continue;
+    const std::uint64_t cell = pack_key(grid_cell(growth, static_cast<std::int32_t>(node), inverse_cell_size));
+    if (cell == previous && owner == previous_owner) continue;  // successive nodes mostly share a cell
+    previous = cell, previous_owner = owner;
     const auto [listed, inserted] = last_listed.try_emplace(cell, owner);
     if (!inserted && *listed == owner) continue;
     *listed = owner;
     entries.emplace_back(cell, owner);
   }
+  return entries;
 }
 
 struct JoinCandidates {
@@ -870,17 +880,15 @@ struct JoinCandidates {
 JoinCandidates join_candidates(const Growth& growth, double cell_size) {
   constexpr std::size_t kMinStripNodes = 8;
   JoinCandidates out;
-  std::vector<std::pair<std::uint64_t, int>> entries;
-  common::FlatTable<int> last_listed;  // cell -> the last candidate that listed it
+  std::vector<int> candidate_of(growth.regions.size(), -1);
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
     if (region.nodes.size() < kMinStripNodes) continue;
-    const int index = static_cast<int>(out.regions.size());
+    candidate_of[static_cast<std::size_t>(r)] = static_cast<int>(out.regions.size());
     out.regions.push_back(r);
     out.fits.push_back(fit_plane(region.sums));
-    list_cells(growth, region.nodes, index, cell_size, last_listed, entries);
   }
-  out.cells.emplace(std::move(entries));
+  out.cells.emplace(list_cells(growth, candidate_of, cell_size));
   return out;
 }
 
@@ -946,17 +954,16 @@ void attach_line_nodes(Growth& growth, const RegionGrowingConfig& config) {
   constexpr int kMinNeighboursOnPlane = 2;
   const double cell_size = config.line_node_attach_distance;
   if (cell_size <= 0.0) return;
-  std::vector<std::pair<std::uint64_t, int>> entries;  // (cell, region)
-  common::FlatTable<int> last_listed;
   std::vector<Plane> planes(growth.regions.size(), Plane{Eigen::Vector3d::UnitZ(), 0.0});
+  std::vector<int> owner(growth.regions.size(), -1);  // every region with nodes owns its cells
   for (int r = 0; r < static_cast<int>(growth.regions.size()); ++r) {
     const WorkingRegion& region = growth.regions[static_cast<std::size_t>(r)];
     if (region.nodes.empty()) continue;
     const PlaneFit fit = fit_plane(region.sums);
     planes[static_cast<std::size_t>(r)] = {fit.normal, fit.offset};
-    list_cells(growth, region.nodes, r, cell_size, last_listed, entries);
+    owner[static_cast<std::size_t>(r)] = r;
   }
-  const GridCells cells(std::move(entries));
+  const GridCells cells(list_cells(growth, owner, cell_size));
   const double inverse_cell_size = 1.0 / cell_size;
   const auto num_nodes = static_cast<std::int32_t>(growth.labels().size());
   for (std::int32_t node = 0; node < num_nodes; ++node) {
