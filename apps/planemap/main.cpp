@@ -1,9 +1,13 @@
 // planemap: planar regions, navigable space and city maps from 3D point clouds.
 // Exit codes: 0 ok, 2 usage, 3 bad input, 4 internal error; errors go to stderr.
 
+#include <climits>
 #include <cstring>
 #include <iostream>
 #include <string_view>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "cli.hpp"
 #include "planemap/error.hpp"
@@ -56,9 +60,21 @@ int run(int argc, char** argv) {
   return code(ExitCode::kOk);
 }
 
+// glibc maps large blocks afresh (from 128 KB, its threshold rising to 32 MB) and trims freed
+// memory back to the kernel, so a scan's indices (tens of MB on an accumulated map) were
+// page-faulted in again at every update: on a 10-sweep map the last update's region growing took
+// 410 ms, 240 ms with all blocks from the heap and the heap kept (docs/BENCHMARKS.md).
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_MAX, 0);  // no block is mapped on its own: all come from the heap
+  mallopt(M_TRIM_THRESHOLD, INT_MAX);  // and the heap is never trimmed
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  keep_freed_memory();
   try {
     return run(argc, argv);
   } catch (const planemap::InvalidArgument& e) {
