@@ -406,7 +406,8 @@ class Growth {
     const Eigen::Vector4d& hot = packed_.hot[static_cast<std::size_t>(node)];
     r.sums.add_mean(hot.head<3>(), hot.w());
   }
-  /// Completes the sums of every region after growing, over its nodes in the order they joined.
+  /// Completes the sums of every region after growing, over its nodes in the order they joined:
+  /// before anything reads a fit's normal sign or thickness (joining, thresholds, merging).
   void finish_growth() {
     for (WorkingRegion& r : regions)
       for (const std::int32_t node : r.nodes) r.sums.add_within(nodes_[static_cast<std::size_t>(node)]);
