@@ -66,7 +66,8 @@ struct PointCells {
   int nx = 0, ny = 0;
   std::vector<int> x, y;  // per point
   std::vector<char> occupied;  // per cell, row-major, and one byte more
-  [[nodiscard]] bool is_occupied(int cx, int cy) const { return occupied[static_cast<std::size_t>(cy) * nx + cx] != 0; }
+  [[nodiscard]] std::size_t index(int cx, int cy) const { return static_cast<std::size_t>(cy) * nx + cx; }  // row-major
+  [[nodiscard]] bool is_occupied(int cx, int cy) const { return occupied[index(cx, cy)] != 0; }
 };
 
 // False when the grid would be too large for the points (a few points spread far apart).
@@ -86,7 +87,7 @@ bool make_cells(const std::vector<Eigen::Vector2d>& points, double cell, int pad
   for (std::size_t i = 0; i < points.size(); ++i) {
     out.x[i] = static_cast<int>((points[i].x() - low.x()) * inverse_cell) + pad;
     out.y[i] = static_cast<int>((points[i].y() - low.y()) * inverse_cell) + pad;
-    out.occupied[static_cast<std::size_t>(out.y[i]) * out.nx + out.x[i]] = 1;
+    out.occupied[out.index(out.x[i], out.y[i])] = 1;
   }
   return true;
 }
@@ -101,7 +102,7 @@ bool make_cells(const std::vector<Eigen::Vector2d>& points, double cell, int pad
 void cover_windows(const std::vector<Eigen::Vector2d>& points, const PointCells& cells, std::vector<char>& kept) {
   static_assert(kWindow == 3, "a window's row is read as one 4-byte word");
   const int nx = cells.nx, ny = cells.ny, last = kWindow - 1;
-  const auto cell_index = [nx](int x, int y) { return static_cast<std::size_t>(y) * nx + x; };
+  const auto cell_index = [&cells](int x, int y) { return cells.index(x, y); };
   std::vector<char> in_q_cell(static_cast<std::size_t>(nx) * ny + 1, 0);  // a byte past the last cell, as occupied
   for (std::size_t i = 0; i < points.size(); ++i)
     if (kept[i]) in_q_cell[cell_index(cells.x[i], cells.y[i])] = 1;

@@ -570,13 +570,14 @@ namespace {
 
 // How far from the map origin float map coordinates keep the cell size: 2^19 cells.
 double map_origin_limit(double resolution) { return std::ldexp(resolution, 19); }
+// Checked in double, before a float cast could hide it; false for NaN.
+bool within_limit(const Eigen::Vector3d& point_map, double limit) { return point_map.cwiseAbs().maxCoeff() < limit; }
 
 }  // namespace
 
 void require_near_map_origin(const Eigen::Vector3d& point_map, double resolution, const std::string& context, const std::string& what) {
-  // Checked in double, before a float cast could hide it.
   const double limit = map_origin_limit(resolution);
-  if (point_map.cwiseAbs().maxCoeff() < limit) return;
+  if (within_limit(point_map, limit)) return;
   throw InvalidArgument(context + ": " + what + " at (" + std::to_string(point_map.x()) + ", " + std::to_string(point_map.y()) + ", " +
                         std::to_string(point_map.z()) + ") m in the map frame is beyond " + std::to_string(limit) +
                         " m (2^19 cells) from the map origin, where float map coordinates lose the cell size; "
@@ -593,7 +594,7 @@ MapFrameScan to_map_frame(const PointCloud& cloud, const std::vector<std::size_t
   const double limit = map_origin_limit(resolution);
   for (std::size_t k = 0; k < indices.size(); ++k) {
     const Eigen::Vector3d p = T_map_points * cloud.points[indices[k]].cast<double>();
-    if (!(p.cwiseAbs().maxCoeff() < limit)) require_near_map_origin(p, resolution, context, "a point");
+    if (!within_limit(p, limit)) require_near_map_origin(p, resolution, context, "a point");
     scan.points[k] = p.cast<float>();
   }
   scan.sensor = T_map_points * cloud.sensor_origin();  // like the points, relative to origin

@@ -42,7 +42,7 @@ int max_squared_offset(double radius, double resolution) {
 }
 
 // What the index builders and the neighbour loops read of each node, packed: the key, the mean and
-// point count (32 bytes a node instead of a whole SurfaceNode's 184, so that a neighbourhood's reads
+// point count (32 bytes a node instead of a whole SurfaceNode's 168, so that a neighbourhood's reads
 // stay in cache) and the normal, copied in one pass over the nodes rather than one per reader.
 struct PackedNodes {
   std::vector<Eigen::Vector3i> keys;
