@@ -121,6 +121,34 @@ class CellValues {
     }
   }
 
+  /// Which of the three forms holds the values.
+  [[nodiscard]] bool is_uniform() const noexcept { return !dense_ && !index_; }
+  [[nodiscard]] bool is_palette() const noexcept { return !dense_ && index_ != nullptr; }
+  /// Every known cell holds @p value (uniform form).
+  void set_uniform(float value) noexcept {
+    dense_.reset(), index_.reset(), palette_ = {};
+    uniform_ = value;
+  }
+  /// Palette form with @p values (at most 256), every cell at entry 0 until set_entry().
+  void make_palette(const float* values, std::size_t count) {
+    dense_.reset();
+    index_ = std::make_unique<std::uint8_t[]>(kBlockCells);
+    palette_.assign(values, values + count);
+  }
+  /// Palette form: the entry of @p cell, the value of entry @p e, and the number of entries.
+  [[nodiscard]] std::uint8_t entry(int cell) const noexcept { return index_[static_cast<std::size_t>(cell)]; }
+  [[nodiscard]] float entry_value(std::size_t e) const noexcept { return palette_[e]; }
+  [[nodiscard]] std::size_t num_entries() const noexcept { return palette_.size(); }
+  void set_entry(int cell, std::uint8_t e) noexcept { index_[static_cast<std::size_t>(cell)] = e; }
+  /// Palette form: the entry holding @p value, added when absent; -1 when the palette is full.
+  [[nodiscard]] int find_or_add_entry(float value) {
+    const auto found = std::find(palette_.begin(), palette_.end(), value);
+    if (found != palette_.end()) return static_cast<int>(found - palette_.begin());
+    if (palette_.size() == kMaxPalette) return -1;
+    palette_.push_back(value);
+    return static_cast<int>(palette_.size() - 1);
+  }
+
   /// After a scan: drops the palette entries no known cell uses any more, and the palette itself
   /// when one value is left.
   void compact(const Mask& known) {

@@ -293,23 +293,148 @@ void update_cell(MapStorage& s, Block& block, int cell, float delta) {
   }
 }
 
+// Step 3's three updates of a block: its hit cells by l_hit, its near-miss cells by l_near_miss, the
+// other free cells by l_miss.
+struct BlockUpdate {
+  Mask cells;
+  float delta;
+};
+using BlockUpdates = std::array<BlockUpdate, 3>;
+
+// Sets @p cell's occupied bit to @p occupied, keeping the map's count.
+void set_occupied(MapStorage& s, Block& block, int cell, bool occupied) {
+  if (occupied == map_internal::test_bit(block.occupied, cell)) return;
+  if (occupied) {
+    map_internal::set_bit(block.occupied, cell);
+    ++s.num_occupied;
+  } else {
+    map_internal::clear_bit(block.occupied, cell);
+    --s.num_occupied;
+  }
+}
+
+// The updates of a block whose known cells share one value u: a cell's new value depends only on
+// which update it gets and whether it was known (u or the prior), so the block takes at most seven
+// values, computed once each, and is written group by group with mask operations.
+void update_uniform_block(MapStorage& s, Block& block, const BlockUpdates& updates) {
+  const float u = block.log_odds.get(0);  // uniform: any cell's value, meaningful where known
+  struct Group {
+    Mask cells;
+    float value;
+  };
+  std::array<Group, 7> groups;
+  std::size_t num_groups = 0;
+  Mask untouched = block.known;
+  for (const BlockUpdate& update : updates) {
+    Group& known = groups[num_groups++];
+    Group& unknown = groups[num_groups++];
+    for (std::size_t w = 0; w < known.cells.size(); ++w) {
+      known.cells[w] = update.cells[w] & block.known[w];
+      unknown.cells[w] = update.cells[w] & ~block.known[w];
+      untouched[w] &= ~update.cells[w];
+    }
+    known.value = std::clamp(u + update.delta, s.l_min, s.l_max);
+    unknown.value = std::clamp(0.0F + update.delta, s.l_min, s.l_max);  // prior P(n) = 0.5
+  }
+  groups[num_groups++] = {untouched, u};
+  // The distinct values the block's known cells hold afterwards.
+  std::array<float, 7> distinct{};
+  std::size_t num_distinct = 0;
+  for (std::size_t g = 0; g < num_groups; ++g) {
+    if (map_internal::count_bits(groups[g].cells) == 0) continue;
+    if (std::find(distinct.begin(), distinct.begin() + static_cast<std::ptrdiff_t>(num_distinct), groups[g].value) ==
+        distinct.begin() + static_cast<std::ptrdiff_t>(num_distinct)) {
+      distinct[num_distinct++] = groups[g].value;
+    }
+  }
+  if (num_distinct == 1) {
+    block.log_odds.set_uniform(distinct.front());
+  } else if (num_distinct > 1) {
+    block.log_odds.make_palette(distinct.data(), num_distinct);
+    for (std::size_t g = 0; g < num_groups; ++g) {
+      const auto e = static_cast<std::uint8_t>(std::find(distinct.begin(), distinct.end(), groups[g].value) - distinct.begin());
+      if (e != 0) map_internal::for_each_bit(groups[g].cells, [&](int cell) { block.log_odds.set_entry(cell, e); });
+    }
+  }
+  // The occupied mask and the counts, group by group.
+  Mask occupied = block.occupied;
+  for (std::size_t g = 0; g + 1 < num_groups; ++g) {
+    const bool is_occupied = groups[g].value >= s.l_threshold;
+    for (std::size_t w = 0; w < occupied.size(); ++w) {
+      occupied[w] = is_occupied ? (occupied[w] | groups[g].cells[w]) : (occupied[w] & ~groups[g].cells[w]);
+    }
+  }
+  s.num_occupied += static_cast<std::size_t>(map_internal::count_bits(occupied));
+  s.num_occupied -= static_cast<std::size_t>(map_internal::count_bits(block.occupied));
+  block.occupied = occupied;
+  for (std::size_t g = 1; g < num_groups; g += 2) {  // the unknown groups become known
+    s.num_known += static_cast<std::size_t>(map_internal::count_bits(groups[g].cells));
+    for (std::size_t w = 0; w < block.known.size(); ++w) block.known[w] |= groups[g].cells[w];
+  }
+  block.any_known = block.any_known || map_internal::count_bits(block.known) > 0;
+}
+
+// Whether update_palette_block() can take @p values: each (entry or the prior, update) pair may add
+// an entry, at most 3 (P + 1) to the P there are, and the palette holds 256.
+bool palette_has_room(const map_internal::CellValues& values) {
+  return values.is_palette() && values.num_entries() + 3 * (values.num_entries() + 1) <= 256;
+}
+
+// The updates of a palette block: the cells at one entry that get one update all get the same new
+// value, so the palette is searched once per (entry, update), not per cell. @pre palette_has_room().
+void update_palette_block(MapStorage& s, Block& block, const BlockUpdates& updates) {
+  map_internal::CellValues& values = block.log_odds;
+  const std::size_t prior_slot = values.num_entries();  // old entries lie below it (each cell is updated once)
+  std::array<std::array<std::int16_t, 65>, 3> new_entry;  // per update, per old entry (or the prior): the new one
+  for (auto& memo : new_entry) memo.fill(-1);
+  for (std::size_t k = 0; k < updates.size(); ++k) {
+    map_internal::for_each_bit(updates[k].cells, [&](int cell) {
+      const bool known = map_internal::test_bit(block.known, cell);
+      const std::size_t slot = known ? values.entry(cell) : prior_slot;
+      std::int16_t& e = new_entry[k][slot];
+      if (e < 0) {
+        const float before = known ? values.entry_value(slot) : 0.0F;  // prior P(n) = 0.5
+        e = static_cast<std::int16_t>(values.find_or_add_entry(std::clamp(before + updates[k].delta, s.l_min, s.l_max)));
+      }
+      values.set_entry(cell, static_cast<std::uint8_t>(e));
+      if (!known) {
+        map_internal::set_bit(block.known, cell);
+        ++s.num_known;
+      }
+      set_occupied(s, block, cell, values.entry_value(static_cast<std::size_t>(e)) >= s.l_threshold);
+    });
+  }
+  block.any_known = true;
+}
+
 // Step 3: apply the marks of one block: one hit update per hit cell, one (near-)miss per free cell.
 void apply_block(MapStorage& s, Block& block, InsertStats& stats) {
+  BlockUpdates updates{BlockUpdate{block.scan_hit, s.l_hit}, BlockUpdate{{}, s.l_near_miss}, BlockUpdate{{}, s.l_miss}};
   Mask free{};
   for (int w = 0; w < map_internal::kMaskWords; ++w) {
-    free[static_cast<std::size_t>(w)] = block.scan_free[static_cast<std::size_t>(w)] & ~block.scan_hit[static_cast<std::size_t>(w)];
+    const auto i = static_cast<std::size_t>(w);
+    free[i] = block.scan_free[i] & ~block.scan_hit[i];
+    updates[1].cells[i] = free[i] & block.scan_near[i];
+    updates[2].cells[i] = free[i] & ~block.scan_near[i];
   }
-  map_internal::for_each_bit(block.scan_hit, [&](int cell) { update_cell(s, block, cell, s.l_hit); });
-  map_internal::for_each_bit(free, [&](int cell) {
-    const bool near = map_internal::test_bit(block.scan_near, cell);
-    update_cell(s, block, cell, near ? s.l_near_miss : s.l_miss);
-    stats.near_miss_cells += near ? 1U : 0U;
-    // a node that is no longer occupied forgets its points (a removed object leaves no stale surface)
-    if (!map_internal::test_bit(block.occupied, cell)) release_surface(s, block, cell);
-  });
+  if (block.log_odds.is_uniform()) {
+    update_uniform_block(s, block, updates);
+  } else if (palette_has_room(block.log_odds)) {
+    update_palette_block(s, block, updates);
+  } else {  // dense, or a palette of over 63 values: cell by cell
+    for (const BlockUpdate& update : updates) map_internal::for_each_bit(update.cells, [&](int cell) { update_cell(s, block, cell, update.delta); });
+  }
+  // a node that is no longer occupied forgets its points (a removed object leaves no stale surface)
+  Mask released{};
+  for (int w = 0; w < map_internal::kMaskWords; ++w) {
+    const auto i = static_cast<std::size_t>(w);
+    released[i] = free[i] & block.has_surface[i] & ~block.occupied[i];
+  }
+  map_internal::for_each_bit(released, [&](int cell) { release_surface(s, block, cell); });
   block.log_odds.compact(block.known);
   stats.hit_cells += static_cast<std::size_t>(map_internal::count_bits(block.scan_hit));
   stats.free_cells += static_cast<std::size_t>(map_internal::count_bits(free));
+  stats.near_miss_cells += static_cast<std::size_t>(map_internal::count_bits(updates[1].cells));
   block.scan_hit = Mask{};
   block.scan_free = Mask{};
   block.scan_near = Mask{};

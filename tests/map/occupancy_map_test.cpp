@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <map>
 #include <random>
 #include <set>
 #include <tuple>
@@ -264,6 +266,72 @@ TEST(OccupancyMap, SameRaysAsOctoMapGiveTheSameCells) {
     octomap_cells += std::size_t{1} << (3 * (tree.getTreeDepth() - it.getDepth()));
   }
   EXPECT_EQ(octomap_cells, map.num_known_cells());
+}
+
+// The map's block-wise updates (a uniform block's cells in groups, a palette block's entries once
+// each) against the arithmetic cell by cell: every cell that OctoMap's computeRayKeys puts on a ray
+// of the scan is updated once per scan, l_hit where a point lies, else l_near_miss where its centre
+// is within near_miss_radius of that ray's point, else l_miss; clamped; the prior 0. Six noisy
+// scans from four poses take blocks from one value to palettes of many.
+TEST(OccupancyMap, BlockUpdatesMatchTheArithmeticCellByCell) {
+  const test::Scene scene = boxes_scene();
+  const std::vector<Eigen::Vector3d> origins = {{0.0, 0.0, 1.2}, {0.3, -0.5, 1.1}, {0.0, 0.0, 1.2}, {0.6, 0.4, 1.3},
+                                                {0.0, 0.0, 1.2}, {0.9, 0.0, 1.0}};
+  OccupancyMapConfig config;
+  config.resolution = 0.04;
+  config.max_range = 4.0;
+  config.near_miss_radius = 0.1;  // 2.5 cells: many near misses, next to hits and misses in the same blocks
+  OccupancyMap map(config);
+  octomap::OcTree rays(config.resolution);  // for computeRayKeys only
+  const float l_hit = probability_to_log_odds(config.prob_hit), l_miss = probability_to_log_odds(config.prob_miss);
+  const float l_near = probability_to_log_odds(config.prob_near_miss);
+  const float l_min = probability_to_log_odds(config.clamp_min), l_max = probability_to_log_odds(config.clamp_max);
+  std::map<Key, float> model;
+  const auto key_of = [&](const Eigen::Vector3f& p) {
+    return Key{static_cast<int>(std::floor(p.x() / config.resolution)), static_cast<int>(std::floor(p.y() / config.resolution)),
+               static_cast<int>(std::floor(p.z() / config.resolution))};
+  };
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    const auto points = test::finite_points(scan_from(scene, origins[i], 0.01, i + 1));
+    const Eigen::Vector3f o = origins[i].cast<float>();
+    (void)map.insert(points, o);
+    // This scan's update per cell: 0 hit, 1 near miss, 2 miss (the lowest wins).
+    std::map<Key, int> update;
+    for (const auto& p : points) {
+      if ((p - o).norm() <= config.max_range) update[key_of(p)] = 0;
+    }
+    for (const auto& p : points) {
+      const bool hit = (p - o).norm() <= config.max_range;
+      const Eigen::Vector3f end = hit ? p : Eigen::Vector3f(o + (p - o).normalized() * static_cast<float>(config.max_range));
+      octomap::KeyRay keys;
+      ASSERT_TRUE(rays.computeRayKeys(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(end.x(), end.y(), end.z()), keys));
+      for (const octomap::OcTreeKey& k : keys) {
+        const Key key{k[0] - 32768, k[1] - 32768, k[2] - 32768};
+        const Eigen::Vector3d centre = (Eigen::Vector3d(std::get<0>(key), std::get<1>(key), std::get<2>(key)).array() + 0.5) * config.resolution;
+        const bool near = hit && (centre - end.cast<double>()).norm() <= config.near_miss_radius;
+        auto [it, inserted] = update.try_emplace(key, near ? 1 : 2);
+        if (!inserted) it->second = std::min(it->second, near ? 1 : 2);
+      }
+    }
+    for (const auto& [key, kind] : update) {
+      const float delta = kind == 0 ? l_hit : (kind == 1 ? l_near : l_miss);
+      float& value = model.try_emplace(key, 0.0F).first->second;
+      value = std::clamp(value + delta, l_min, l_max);
+    }
+  }
+  std::size_t compared = 0, equal = 0, occupied = 0;
+  map.for_each_cell([&](const Eigen::Vector3i& key, float value) {
+    ++compared;
+    const auto it = model.find(as_tuple(key));
+    equal += (it != model.end() && it->second == value) ? 1U : 0U;
+  });
+  for (const auto& [key, value] : model) occupied += value >= probability_to_log_odds(config.occupancy_threshold) ? 1U : 0U;
+  std::cout << "[ model ] log-odds equal in " << equal << " of " << compared << " cells (model " << model.size() << ")\n";
+  ASSERT_GT(model.size(), 100000U);
+  EXPECT_EQ(compared, model.size());
+  EXPECT_EQ(equal, compared);
+  EXPECT_EQ(map.num_known_cells(), model.size());
+  EXPECT_EQ(map.num_occupied_cells(), occupied);
 }
 
 // ---- dynamic scene: Fig. 5 -------------------------------------------------------------------
