@@ -121,6 +121,12 @@ class CellValues {
     }
   }
 
+  /// Asks the cache for the per-cell entries or values, if any.
+  void prefetch() const noexcept {
+    if (index_) {
+      for (std::size_t line = 0; line < static_cast<std::size_t>(kBlockCells); line += 64) __builtin_prefetch(index_.get() + line);
+    }
+  }
   /// Which of the three forms holds the values.
   [[nodiscard]] bool is_uniform() const noexcept { return !dense_ && !index_; }
   [[nodiscard]] bool is_palette() const noexcept { return !dense_ && index_ != nullptr; }

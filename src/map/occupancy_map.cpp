@@ -468,7 +468,17 @@ InsertStats OccupancyMap::insert(std::span<const Eigen::Vector3f> points_map, co
   s.scan_surfaces.clear();
   mark_hits(s, points_map, sensor_origin_map, stats);
   if (s.config.cast_rays) cast_rays(s, points_map, sensor_origin_map);
-  for (const std::uint32_t index : s.touched) apply_block(s, *s.table.blocks[index], stats);
+  // The touched blocks lie scattered over the block chunks: each block's records are prefetched
+  // two blocks ahead, and its palette one ahead (its pointer is in the block, prefetched by then).
+  const std::size_t num_touched = s.touched.size();
+  for (std::size_t i = 0; i < num_touched; ++i) {
+    if (i + 2 < num_touched) {
+      const auto* ahead = reinterpret_cast<const char*>(s.table.blocks[s.touched[i + 2]]);
+      for (std::size_t line = 0; line < sizeof(Block); line += 64) __builtin_prefetch(ahead + line);
+    }
+    if (i + 1 < num_touched) s.table.blocks[s.touched[i + 1]]->log_odds.prefetch();
+    apply_block(s, *s.table.blocks[s.touched[i]], stats);
+  }
   update_normals(s);
   s.touched.clear();
   ++s.num_scans;
