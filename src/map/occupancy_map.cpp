@@ -240,8 +240,12 @@ void cast_one_ray(MapStorage& s, BlockCursor& cursor, const Eigen::Vector3f& ori
   const double near_start = map_internal::octomath_norm(end - origin) - radius - half_diagonal;
   const Eigen::Vector3d end_d = end.cast<double>();
   map_internal::walk_ray(origin, end, key_origin, key_end, s.config.resolution,
-                         [&](const Eigen::Vector3i& key, double t_enter, int dim) {
-                           Block& block = dim < 0 ? cursor.at(key) : cursor.after_step(key, dim);
+                         [&](const Eigen::Vector3i& key, double t_enter, auto dim) {
+                           constexpr int kDim = decltype(dim)::value;
+                           Block& block = [&]() -> Block& {
+                             if constexpr (kDim < 0) return cursor.at(key);
+                             else return cursor.after_step(key, kDim);
+                           }();
                            const int cell = map_internal::cell_of(key);
                            map_internal::set_bit(block.scan_free, cell);
                            if (radius <= 0.0 || t_enter < near_start) return;

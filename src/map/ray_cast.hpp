@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -32,14 +33,15 @@ inline Eigen::Vector3f cut_ray(const Eigen::Vector3f& origin, const Eigen::Vecto
 
 /// Visits the cells from the origin's up to (excluding) the end's: visit(key, t_enter, dim) with
 /// t_enter the distance from the origin where the ray enters the cell (0 for the origin's cell) and
-/// dim the axis of the step that entered it (-1 for the origin's cell). Nothing is visited when both
+/// dim the axis of the step that entered it as a std::integral_constant<int, axis> (-1 for the
+/// origin's cell). Nothing is visited when both
 /// lie in the same cell. Amanatides & Woo, "A Faster Voxel Traversal Algorithm for Ray Tracing";
 /// the per-axis state is kept in scalars so that it stays in registers.
 template <typename Visit>
 void walk_ray(const Eigen::Vector3f& origin, const Eigen::Vector3f& end, const Eigen::Vector3i& key_origin,
               const Eigen::Vector3i& key_end, double resolution, Visit&& visit) {
   if (key_origin == key_end) return;
-  visit(key_origin, 0.0, -1);
+  visit(key_origin, 0.0, std::integral_constant<int, -1>{});
   Eigen::Vector3f direction = end - origin;
   const auto length = static_cast<double>(static_cast<float>(octomath_norm(direction)));
   direction /= static_cast<float>(length);
@@ -67,19 +69,25 @@ void walk_ray(const Eigen::Vector3f& origin, const Eigen::Vector3f& end, const E
   int kx = key_origin.x(), ky = key_origin.y(), kz = key_origin.z();
   while (true) {
     // the smallest t_max is the next face crossed (OctoMap's tie-breaking)
-    double t_enter;
-    int dim;
+    // Each branch visits with its axis known at compile time (visit is called with
+    // std::integral_constant), so the visitor's block test reads that axis's key directly.
     if (tx < ty ? tx < tz : false) {
-      t_enter = tx, tx += t_delta[0], --rx, kx += step[0], dim = 0;
+      const double t_enter = tx;
+      tx += t_delta[0], --rx, kx += step[0];
+      if ((rx | ry | rz) == 0 || std::min(std::min(tx, ty), tz) > length) return;
+      visit(Eigen::Vector3i(kx, ky, kz), t_enter, std::integral_constant<int, 0>{});
     } else if (!(tx < ty) && ty < tz) {
-      t_enter = ty, ty += t_delta[1], --ry, ky += step[1], dim = 1;
+      const double t_enter = ty;
+      ty += t_delta[1], --ry, ky += step[1];
+      if ((rx | ry | rz) == 0 || std::min(std::min(tx, ty), tz) > length) return;
+      visit(Eigen::Vector3i(kx, ky, kz), t_enter, std::integral_constant<int, 1>{});
     } else {
-      t_enter = tz, tz += t_delta[2], --rz, kz += step[2], dim = 2;
+      const double t_enter = tz;
+      tz += t_delta[2], --rz, kz += step[2];
+      // reached the end cell; or accumulated rounding stepped past it: stop where OctoMap stops
+      if ((rx | ry | rz) == 0 || std::min(std::min(tx, ty), tz) > length) return;
+      visit(Eigen::Vector3i(kx, ky, kz), t_enter, std::integral_constant<int, 2>{});
     }
-    if ((rx | ry | rz) == 0) return;  // reached the end cell
-    // accumulated rounding can step past the end cell: stop where OctoMap stops
-    if (std::min(std::min(tx, ty), tz) > length) return;
-    visit(Eigen::Vector3i(kx, ky, kz), t_enter, dim);
   }
 }
 
