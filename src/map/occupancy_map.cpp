@@ -271,6 +271,18 @@ void cast_rays(MapStorage& s, std::span<const Eigen::Vector3f> points, const Eig
   }
 }
 
+// Sets @p cell's occupied bit to @p occupied, keeping the map's count.
+void set_occupied(MapStorage& s, Block& block, int cell, bool occupied) {
+  if (occupied == map_internal::test_bit(block.occupied, cell)) return;
+  if (occupied) {
+    map_internal::set_bit(block.occupied, cell);
+    ++s.num_occupied;
+  } else {
+    map_internal::clear_bit(block.occupied, cell);
+    --s.num_occupied;
+  }
+}
+
 // One clamped log-odds update of a cell (Eq. 1); keeps the occupied mask and the counters current.
 void update_cell(MapStorage& s, Block& block, int cell, float delta) {
   float value = 0.0F;  // prior P(n) = 0.5
@@ -283,18 +295,9 @@ void update_cell(MapStorage& s, Block& block, int cell, float delta) {
     map_internal::set_bit(block.known, cell);
     ++s.num_known;
   }
-  const bool was_occupied = map_internal::test_bit(block.occupied, cell);
   value = std::clamp(value + delta, s.l_min, s.l_max);
   block.log_odds.set(cell, value, only_known);
-  const bool occupied = value >= s.l_threshold;
-  if (occupied == was_occupied) return;
-  if (occupied) {
-    map_internal::set_bit(block.occupied, cell);
-    ++s.num_occupied;
-  } else {
-    map_internal::clear_bit(block.occupied, cell);
-    --s.num_occupied;
-  }
+  set_occupied(s, block, cell, value >= s.l_threshold);
 }
 
 // Step 3's three updates of a block: its hit cells by l_hit, its near-miss cells by l_near_miss, the
@@ -305,17 +308,6 @@ struct BlockUpdate {
 };
 using BlockUpdates = std::array<BlockUpdate, 3>;
 
-// Sets @p cell's occupied bit to @p occupied, keeping the map's count.
-void set_occupied(MapStorage& s, Block& block, int cell, bool occupied) {
-  if (occupied == map_internal::test_bit(block.occupied, cell)) return;
-  if (occupied) {
-    map_internal::set_bit(block.occupied, cell);
-    ++s.num_occupied;
-  } else {
-    map_internal::clear_bit(block.occupied, cell);
-    --s.num_occupied;
-  }
-}
 
 // The updates of a block whose known cells share one value u: a cell's new value depends only on
 // which update it gets and whether it was known (u or the prior), so the block takes at most seven
@@ -344,20 +336,21 @@ void update_uniform_block(MapStorage& s, Block& block, const BlockUpdates& updat
   // The distinct values the block's known cells hold afterwards.
   std::array<float, 7> distinct{};
   std::size_t num_distinct = 0;
+  const auto entry_of = [&](float value) {
+    return static_cast<std::size_t>(std::find(distinct.begin(), distinct.begin() + static_cast<std::ptrdiff_t>(num_distinct), value) -
+                                    distinct.begin());
+  };
   for (std::size_t g = 0; g < num_groups; ++g) {
-    if (map_internal::count_bits(groups[g].cells) == 0) continue;
-    if (std::find(distinct.begin(), distinct.begin() + static_cast<std::ptrdiff_t>(num_distinct), groups[g].value) ==
-        distinct.begin() + static_cast<std::ptrdiff_t>(num_distinct)) {
-      distinct[num_distinct++] = groups[g].value;
-    }
+    if (map_internal::count_bits(groups[g].cells) > 0 && entry_of(groups[g].value) == num_distinct) distinct[num_distinct++] = groups[g].value;
   }
   if (num_distinct == 1) {
     block.log_odds.set_uniform(distinct.front());
   } else if (num_distinct > 1) {
-    block.log_odds.make_palette(distinct.data(), num_distinct);
+    block.log_odds.make_palette(distinct.data(), num_distinct);  // every cell at entry 0
     for (std::size_t g = 0; g < num_groups; ++g) {
-      const auto e = static_cast<std::uint8_t>(std::find(distinct.begin(), distinct.end(), groups[g].value) - distinct.begin());
-      if (e != 0) map_internal::for_each_bit(groups[g].cells, [&](int cell) { block.log_odds.set_entry(cell, e); });
+      const std::size_t e = entry_of(groups[g].value);
+      if (e == 0 || e == num_distinct) continue;  // entry 0 already, or an empty group
+      map_internal::for_each_bit(groups[g].cells, [&](int cell) { block.log_odds.set_entry(cell, static_cast<std::uint8_t>(e)); });
     }
   }
   // The occupied mask and the counts, group by group.

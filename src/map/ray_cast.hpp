@@ -34,9 +34,9 @@ inline Eigen::Vector3f cut_ray(const Eigen::Vector3f& origin, const Eigen::Vecto
 /// Visits the cells from the origin's up to (excluding) the end's: visit(key, t_enter, dim) with
 /// t_enter the distance from the origin where the ray enters the cell (0 for the origin's cell) and
 /// dim the axis of the step that entered it as a std::integral_constant<int, axis> (-1 for the
-/// origin's cell). Nothing is visited when both
-/// lie in the same cell. Amanatides & Woo, "A Faster Voxel Traversal Algorithm for Ray Tracing";
-/// the per-axis state is kept in scalars so that it stays in registers.
+/// origin's cell). Nothing is visited when both lie in the same cell. Amanatides & Woo, "A Faster
+/// Voxel Traversal Algorithm for Ray Tracing"; the per-axis state is kept in scalars so that it
+/// stays in registers.
 template <typename Visit>
 void walk_ray(const Eigen::Vector3f& origin, const Eigen::Vector3f& end, const Eigen::Vector3i& key_origin,
               const Eigen::Vector3i& key_end, double resolution, Visit&& visit) {
@@ -68,9 +68,9 @@ void walk_ray(const Eigen::Vector3f& origin, const Eigen::Vector3f& end, const E
   int rx = remaining[0], ry = remaining[1], rz = remaining[2];
   int kx = key_origin.x(), ky = key_origin.y(), kz = key_origin.z();
   while (true) {
-    // the smallest t_max is the next face crossed (OctoMap's tie-breaking)
-    // Each branch visits with its axis known at compile time (visit is called with
-    // std::integral_constant), so the visitor's block test reads that axis's key directly.
+    // The smallest t_max is the next face crossed (OctoMap's tie-breaking). Each step stops at the
+    // end cell, or where accumulated rounding stepped past it (where OctoMap stops). Each branch
+    // visits with its axis known at compile time, so the visitor's block test reads that key directly.
     if (tx < ty ? tx < tz : false) {
       const double t_enter = tx;
       tx += t_delta[0], --rx, kx += step[0];
@@ -84,7 +84,6 @@ void walk_ray(const Eigen::Vector3f& origin, const Eigen::Vector3f& end, const E
     } else {
       const double t_enter = tz;
       tz += t_delta[2], --rz, kz += step[2];
-      // reached the end cell; or accumulated rounding stepped past it: stop where OctoMap stops
       if ((rx | ry | rz) == 0 || std::min(std::min(tx, ty), tz) > length) return;
       visit(Eigen::Vector3i(kx, ky, kz), t_enter, std::integral_constant<int, 2>{});
     }
