@@ -109,12 +109,8 @@ class CellValues {
       index_ = std::make_unique<std::uint8_t[]>(kBlockCells);  // zeros: every cell at palette entry 0
       palette_.assign(1, uniform_);
     }
-    const auto found = std::find(palette_.begin(), palette_.end(), value);
-    if (found != palette_.end()) {
-      index_[c] = static_cast<std::uint8_t>(found - palette_.begin());
-    } else if (palette_.size() < kMaxPalette) {
-      palette_.push_back(value);
-      index_[c] = static_cast<std::uint8_t>(palette_.size() - 1);
+    if (const int e = find_or_add_entry(value); e >= 0) {
+      index_[c] = static_cast<std::uint8_t>(e);
     } else {
       to_dense();
       dense_[c] = value;

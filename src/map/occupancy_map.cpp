@@ -271,6 +271,9 @@ void cast_rays(MapStorage& s, std::span<const Eigen::Vector3f> points, const Eig
   }
 }
 
+// A cell's log-odds after one update by @p delta from @p before (0: the prior P(n) = 0.5), clamped: Eq. (1).
+float updated_log_odds(const MapStorage& s, float before, float delta) { return std::clamp(before + delta, s.l_min, s.l_max); }
+
 // Sets @p cell's occupied bit to @p occupied, keeping the map's count.
 void set_occupied(MapStorage& s, Block& block, int cell, bool occupied) {
   if (occupied == map_internal::test_bit(block.occupied, cell)) return;
@@ -295,7 +298,7 @@ void update_cell(MapStorage& s, Block& block, int cell, float delta) {
     map_internal::set_bit(block.known, cell);
     ++s.num_known;
   }
-  value = std::clamp(value + delta, s.l_min, s.l_max);
+  value = updated_log_odds(s, value, delta);
   block.log_odds.set(cell, value, only_known);
   set_occupied(s, block, cell, value >= s.l_threshold);
 }
@@ -329,8 +332,8 @@ void update_uniform_block(MapStorage& s, Block& block, const BlockUpdates& updat
       unknown.cells[w] = update.cells[w] & ~block.known[w];
       untouched[w] &= ~update.cells[w];
     }
-    known.value = std::clamp(u + update.delta, s.l_min, s.l_max);
-    unknown.value = std::clamp(0.0F + update.delta, s.l_min, s.l_max);  // prior P(n) = 0.5
+    known.value = updated_log_odds(s, u, update.delta);
+    unknown.value = updated_log_odds(s, 0.0F, update.delta);  // prior P(n) = 0.5
   }
   groups[num_groups++] = {untouched, u};
   // The distinct values the block's known cells hold afterwards.
@@ -391,7 +394,7 @@ void update_palette_block(MapStorage& s, Block& block, const BlockUpdates& updat
       std::int16_t& e = new_entry[k][slot];
       if (e < 0) {
         const float before = known ? values.entry_value(slot) : 0.0F;  // prior P(n) = 0.5
-        e = static_cast<std::int16_t>(values.find_or_add_entry(std::clamp(before + updates[k].delta, s.l_min, s.l_max)));
+        e = static_cast<std::int16_t>(values.find_or_add_entry(updated_log_odds(s, before, updates[k].delta)));
       }
       values.set_entry(cell, static_cast<std::uint8_t>(e));
       if (!known) {
