@@ -70,6 +70,9 @@ class NeighbourTable {
   /// @throws InvalidArgument for a radius outside [0, 10] or NaN.
   NeighbourTable(const std::vector<Eigen::Vector3i>& keys, double radius);
 
+  /// How many neighbours @p key has (within the table's radius).
+  [[nodiscard]] std::uint32_t size(std::size_t key) const { return count_[key]; }
+
   /// Calls @p visit(index) for each neighbour of @p key whose squared offset is at most
   /// @p max_d2 cells^2, in the stencil's offset order (x fastest, then y, then z).
   template <class Visit>

@@ -321,21 +321,34 @@ std::vector<LocalSurface> local_surfaces(const PackedNodes& nodes, const Neighbo
       surfaces[i].sparse = true;
     }
   };
+  // Whether the search radius holds fewer points than a plane needs, counted as `within` counts
+  // them: then so does the close radius inside it (point counts are integers, so the sums are
+  // exact), and both would be solved in vain. The far ground's lone scan-line nodes are most of
+  // the nodes that reach the coarse stencil (35,839 of 36,061 on a head-LIDAR scan). Only short
+  // lists are counted: a node holds a point, so a longer list has enough but for empty nodes.
+  const auto too_few_within_search = [&](std::size_t i) {
+    if (table.size(i) >= config.min_neighbourhood_points) return false;
+    double count = hot[i].w();
+    table.for_each(i, stencils.search_d2, [&](std::int32_t j) { count += hot[static_cast<std::size_t>(j)].w(); });
+    return count < config.min_neighbourhood_points;
+  };
   // The wide surface is the same for every node of a coarse cell (up to orientation): once per cell.
   std::vector<LocalSurface> wide(coarse.num_cells());
   std::vector<char> wide_done(coarse.num_cells(), 0);
   for (std::size_t i = 0; i < hot.size(); ++i) {
     if (hot[i].w() == 0.0) continue;
-    surfaces[i] = within(i, stencils.close_d2);
-    if (surfaces[i].reliable) {
-      surfaces[i].flat = surfaces[i].surface_variance < config.seed_max_surface_variance;
-      continue;
-    }
-    surfaces[i] = within(i, stencils.search_d2);
-    surfaces[i].sparse = true;
-    if (surfaces[i].reliable) {
-      refit_poor_plane(i);
-      continue;
+    if (!too_few_within_search(i)) {
+      surfaces[i] = within(i, stencils.close_d2);
+      if (surfaces[i].reliable) {
+        surfaces[i].flat = surfaces[i].surface_variance < config.seed_max_surface_variance;
+        continue;
+      }
+      surfaces[i] = within(i, stencils.search_d2);
+      if (surfaces[i].reliable) {
+        surfaces[i].sparse = true;
+        refit_poor_plane(i);
+        continue;
+      }
     }
     const auto c = static_cast<std::size_t>(coarse.cell(static_cast<std::int32_t>(i)));
     if (!wide_done[c]) {
