@@ -860,12 +860,14 @@ Eigen::Vector3i grid_cell(const Growth& growth, std::int32_t node, double invers
 // (cell, owner) for each cell of a grid of @p cell_size that the means of a region's nodes fall in,
 // the owner @p owner_of_region[region] (-1: none), mostly once (GridCells drops repeats). The nodes
 // are read in memory order, by their labels: GridCells keeps a sorted set, whatever the order, and
-// each region's own order (as it grew) missed the cache on most nodes' means.
+// each region's own order (as it grew) missed the cache on most nodes' means. Repeats are caught by
+// a small direct-mapped memo of the pairs listed last, not a hash table of them all: the nodes of a
+// cell come close together in memory order, and a repeat that slips through costs only its sort.
 std::vector<std::pair<std::uint64_t, int>> list_cells(const Growth& growth, const std::vector<int>& owner_of_region, double cell_size) {
+  constexpr std::size_t kMemoSize = 256;
   std::vector<std::pair<std::uint64_t, int>> entries;
-  common::FlatTable<int> last_listed;  // cell -> the last owner that listed it
-  std::uint64_t previous = ~std::uint64_t{0};
-  int previous_owner = -1;
+  std::array<std::pair<std::uint64_t, int>, kMemoSize> memo;
+  memo.fill({~std::uint64_t{0}, -1});
   const double inverse_cell_size = 1.0 / cell_size;
   const std::vector<std::int32_t>& labels = growth.labels();
   for (std::size_t node = 0; node < labels.size(); ++node) {
@@ -873,13 +875,12 @@ std::vector<std::pair<std::uint64_t, int>> list_cells(const Growth& growth, cons
     if (region < 0) continue;
     const int owner = owner_of_region[static_cast<std::size_t>(region)];
     if (owner < 0) continue;
-    const std::uint64_t cell = pack_key(grid_cell(growth, static_cast<std::int32_t>(node), inverse_cell_size));
-    if (cell == previous && owner == previous_owner) continue;  // successive nodes mostly share a cell
-    previous = cell, previous_owner = owner;
-    const auto [listed, inserted] = last_listed.try_emplace(cell, owner);
-    if (!inserted && *listed == owner) continue;
-    *listed = owner;
-    entries.emplace_back(cell, owner);
+    const Eigen::Vector3i cell = grid_cell(growth, static_cast<std::int32_t>(node), inverse_cell_size);
+    const std::pair<std::uint64_t, int> entry(pack_key(cell), owner);
+    auto& slot = memo[static_cast<std::size_t>(cell.x() + 7 * cell.y() + 13 * cell.z() + 31 * owner) % kMemoSize];
+    if (slot == entry) continue;
+    slot = entry;
+    entries.push_back(entry);
   }
   return entries;
 }
