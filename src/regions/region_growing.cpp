@@ -394,28 +394,6 @@ struct WorkingRegion {
   double line_spacing = 0.0;  // joined from scan-line strips up to this far apart [m]: its footprint's scale
 };
 
-// A mark per coarse cell for the growth of one region: a bit each, so that the sparse expansions'
-// checks stay in L1 (7.5 KB for a head-LIDAR scan's 60k coarse cells; an int per cell was 240 KB),
-// and the words set are listed, so that the next region's growth clears only those.
-class GrowthMarks {
- public:
-  explicit GrowthMarks(std::size_t size) : words_((size + 63) / 64, 0) {}
-  [[nodiscard]] bool test(std::size_t i) const { return ((words_[i / 64] >> (i % 64)) & 1U) != 0U; }
-  void set(std::size_t i) {
-    std::uint64_t& word = words_[i / 64];
-    if (word == 0) set_words_.push_back(i / 64);
-    word |= std::uint64_t{1} << (i % 64);
-  }
-  void clear() {
-    for (const std::size_t w : set_words_) words_[w] = 0;
-    set_words_.clear();
-  }
-
- private:
-  std::vector<std::uint64_t> words_;
-  std::vector<std::size_t> set_words_;
-};
-
 // State of one update: the node index, the neighbour stencil and the region of each node.
 class Growth {
  public:
@@ -495,8 +473,6 @@ class Growth {
   // FindNeighborNodes + GrowRegion: breadth-first over radius neighbours that pass the additive
   // rule, refitting the plane as the region grows so that it follows the whole surface.
   void grow(int region) {
-    expanded_.clear();  // each region grows once: the marks are its own
-    settled_.clear();
     refit(region);
     WorkingRegion& r = regions[static_cast<std::size_t>(region)];
     std::vector<std::int32_t> frontier = r.nodes;
@@ -519,19 +495,20 @@ class Growth {
       if (surfaces_[static_cast<std::size_t>(from)].sparse) {
         // A sparse surface: its scan lines lie further apart than the search radius. Every node of
         // a coarse cell has the same coarse neighbours, so the region visits them once per cell.
-        const auto from_cell = static_cast<std::size_t>(coarse_.cell(from));
-        if (expanded_.test(from_cell)) continue;
-        expanded_.set(from_cell);
+        int& expanded_by = expanded_by_[static_cast<std::size_t>(coarse_.cell(from))];
+        if (expanded_by == region) continue;
+        expanded_by = region;
         // A cell whose nodes all joined this region has nothing left to add or to meet (while
         // regions grow, a node's label only goes from free to a region): it is not visited again.
         coarse_.for_each_cell(from, [&](std::int32_t c) {
-          if (settled_.test(static_cast<std::size_t>(c))) return;
+          int& settled_by = settled_by_[static_cast<std::size_t>(c)];
+          if (settled_by == region) return;
           bool all_in = true;
           coarse_.for_each_node_of(c, [&](std::int32_t j) {
             visit(j);
             all_in = all_in && label_[static_cast<std::size_t>(j)] == region;
           });
-          if (all_in) settled_.set(static_cast<std::size_t>(c));
+          if (all_in) settled_by = region;
         });
         continue;
       }
@@ -730,8 +707,8 @@ class Growth {
   NormalLimits normal_limits_;
   std::vector<std::int32_t> label_;
   std::vector<LocalSurface> surfaces_;
-  GrowthMarks expanded_{coarse_.num_cells()};  // per coarse cell, grown over by the growing region
-  GrowthMarks settled_{coarse_.num_cells()};   // per coarse cell, all its nodes joined the growing region
+  std::vector<int> expanded_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the last region grown over it
+  std::vector<int> settled_by_ = std::vector<int>(coarse_.num_cells(), -1);  // per coarse cell, the region all its nodes joined
   std::vector<std::pair<int, int>> contacts_;
   std::vector<char> attached_;  // per node, joined by attach_line_nodes (empty until one is)
   std::vector<char> moved_from_;  // per region, gave or took a node since the last finish_moves (empty: none)
