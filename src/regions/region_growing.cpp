@@ -422,8 +422,19 @@ class Growth {
   /// Completes the sums of every region after growing, over its nodes in the order they joined:
   /// before anything reads a fit's normal sign or thickness (joining, thresholds, merging).
   void finish_growth() {
-    for (WorkingRegion& r : regions)
-      for (const std::int32_t node : r.nodes) r.sums.add_within(nodes_[static_cast<std::size_t>(node)]);
+    // The nodes joined in growth order, scattered over the node array: each one's record (its
+    // covariance, normal and view direction: three cache lines) is fetched a few nodes ahead.
+    constexpr std::size_t kAhead = 8;
+    for (WorkingRegion& r : regions) {
+      const std::size_t n = r.nodes.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        if (k + kAhead < n) {
+          const auto* ahead = reinterpret_cast<const char*>(&nodes_[static_cast<std::size_t>(r.nodes[k + kAhead])]);
+          for (std::size_t line = 0; line < sizeof(SurfaceNode); line += 64) __builtin_prefetch(ahead + line);
+        }
+        r.sums.add_within(nodes_[static_cast<std::size_t>(r.nodes[k])]);
+      }
+    }
   }
 
   /// Makes @p node a member of @p region that shapes its polygons and labels but not its plane (no
