@@ -401,8 +401,8 @@ class Growth {
       : nodes_(nodes), config_(config), stencils_(config), packed_(nodes), coarse_(packed_, stencils_.sparse_coarse_reach),
         neighbours_(packed_.keys, stencils_.table_radius), normal_limits_(config), label_(nodes.size(), -1),
         surfaces_(local_surfaces(packed_, neighbours_, coarse_, stencils_, config)) {
-    // Only the index builders and the local surfaces read the keys and normals.
-    std::vector<Eigen::Vector3i>().swap(packed_.keys);
+    // Only the local surfaces read the normals; the keys stay for the regions' key lists (12 bytes a
+    // node there instead of a SurfaceNode's 168).
     std::vector<Eigen::Vector3d>().swap(packed_.normals);
   }
 
@@ -454,6 +454,7 @@ class Growth {
     });
     return on;
   }
+  [[nodiscard]] const Eigen::Vector3i& key(std::int32_t node) const { return packed_.keys[static_cast<std::size_t>(node)]; }
   [[nodiscard]] bool has_points(std::int32_t node) const { return packed_.hot[static_cast<std::size_t>(node)].w() > 0.0; }
   [[nodiscard]] bool free(std::int32_t node) const { return label_[static_cast<std::size_t>(node)] < 0; }
   [[nodiscard]] bool accepts(const Plane& plane, std::int32_t node) const {
@@ -1175,7 +1176,7 @@ const std::vector<GrownRegion>& RegionGrower::update(const std::vector<SurfaceNo
     keys.reserve(region.nodes.size());
     for (const std::int32_t node : region.nodes) {
       node_labels_[static_cast<std::size_t>(node)] = region.id;
-      if (!growth.attached(node)) keys.push_back(nodes[static_cast<std::size_t>(node)].key);
+      if (!growth.attached(node)) keys.push_back(growth.key(node));
     }
     region_keys_.push_back(std::move(keys));
   }
