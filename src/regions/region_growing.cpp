@@ -324,8 +324,8 @@ std::vector<LocalSurface> local_surfaces(const PackedNodes& nodes, const Neighbo
   // Whether the search radius holds fewer points than a plane needs, counted as `within` counts
   // them: then so does the close radius inside it (point counts are integers, so the sums are
   // exact), and both would be solved in vain. The far ground's lone scan-line nodes are most of
-  // the nodes that reach the coarse stencil (35,839 of 36,061 on a head-LIDAR scan). Only short
-  // lists are counted: a node holds a point, so a longer list has enough but for empty nodes.
+  // the nodes that reach the coarse stencil (35,839 of 36,061 on a head-LIDAR scan). Only lists
+  // shorter than that are counted: the map's nodes hold a point each, so a longer list has enough.
   const auto too_few_within_search = [&](std::size_t i) {
     if (table.size(i) >= config.min_neighbourhood_points) return false;
     double count = hot[i].w();
@@ -431,6 +431,7 @@ class Growth {
         if (k + kAhead < n) {
           const auto* ahead = reinterpret_cast<const char*>(&nodes_[static_cast<std::size_t>(r.nodes[k + kAhead])]);
           for (std::size_t line = 0; line < sizeof(SurfaceNode); line += 64) __builtin_prefetch(ahead + line);
+          __builtin_prefetch(ahead + sizeof(SurfaceNode) - 1);  // the record's last line, when it straddles one more
         }
         r.sums.add_within(nodes_[static_cast<std::size_t>(r.nodes[k])]);
       }
