@@ -88,6 +88,9 @@ inline Eigen::Vector3i key_of(const Eigen::Vector3i& block, int cell) noexcept {
 /// - 512 floats, only when a block holds more than 256 distinct values.
 class CellValues {
  public:
+  /// Entries a palette holds at most (its per-cell index is a byte); more values go dense.
+  static constexpr std::size_t kMaxPalette = 256;
+
   [[nodiscard]] float get(int cell) const noexcept {
     if (dense_) return dense_[static_cast<std::size_t>(cell)];
     if (index_) return palette_[index_[static_cast<std::size_t>(cell)]];
@@ -181,7 +184,6 @@ class CellValues {
   }
 
  private:
-  static constexpr std::size_t kMaxPalette = 256;
   void to_dense() {
     dense_ = std::make_unique<float[]>(kBlockCells);
     for (std::size_t c = 0; c < static_cast<std::size_t>(kBlockCells); ++c) {

@@ -311,7 +311,6 @@ struct BlockUpdate {
 };
 using BlockUpdates = std::array<BlockUpdate, 3>;
 
-
 // The updates of a block whose known cells share one value u: a cell's new value depends only on
 // which update it gets and whether it was known (u or the prior), so the block takes at most seven
 // values, computed once each, and is written group by group with mask operations.
@@ -375,9 +374,9 @@ void update_uniform_block(MapStorage& s, Block& block, const BlockUpdates& updat
 }
 
 // Whether update_palette_block() can take @p values: each (entry or the prior, update) pair may add
-// an entry, at most 3 (P + 1) to the P there are, and the palette holds 256.
+// an entry, at most 3 (P + 1) to the P there are, and the palette holds kMaxPalette.
 bool palette_has_room(const map_internal::CellValues& values) {
-  return values.is_palette() && values.num_entries() + 3 * (values.num_entries() + 1) <= 256;
+  return values.is_palette() && values.num_entries() + 3 * (values.num_entries() + 1) <= map_internal::CellValues::kMaxPalette;
 }
 
 // The updates of a palette block: the cells at one entry that get one update all get the same new
